@@ -116,9 +116,22 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
     study, base = load_study_config(args.config, args.set)
     out = args.out or f"runs/{study.name}"
-    rows = run_study(study, out, base)
+    rows = run_study(study, out, base, retry_failed=args.retry_failed)
     print(f"{study.name}: {len(rows)} runs; {out}/runs.csv, summary.md and plots written")
-    return 0
+    failed = [r for r in rows if r["status"] != "completed"]
+    for r in failed:
+        print(
+            f"  not finished: {r['hand']} / {r['object']} / {r['method']} / seed {r['seed']}: "
+            f"{r['error'] or r['status']}",
+            file=sys.stderr,
+        )
+    if failed:
+        print(
+            f"{len(failed)} of {len(rows)} runs did not finish (listed in summary.md); "
+            "--retry-failed reruns them",
+            file=sys.stderr,
+        )
+    return 1 if failed else 0
 
 
 def _add_set_option(parser: argparse.ArgumentParser, help_text: str) -> None:
@@ -140,6 +153,11 @@ def build_parser() -> argparse.ArgumentParser:
     study = sub.add_parser("study", help="run (or resume) a comparison study (YAML)")
     study.add_argument("config")
     study.add_argument("--out", help="output directory (default runs/<name>)")
+    study.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="rerun the runs a previous attempt recorded as failed (they are kept otherwise)",
+    )
     _add_set_option(study, "override a study key, e.g. base.optimizer.max_evaluations=2000")
     study.set_defaults(func=_cmd_study)
     show = sub.add_parser("show", help="redraw the figures of a run directory")

@@ -35,7 +35,7 @@ from .optimizers import (
     run_pso,
 )
 from .quality import Objective
-from .seed import find_seed_grasp
+from .seed import NoFeasibleGraspError, find_seed_grasp
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
 
@@ -220,6 +220,17 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             }
             write_json_atomic(out_dir / "result.json", record)
             return RunOutcome("interrupted", out_dir, record)
+        except NoFeasibleGraspError as exc:  # recorded, then raised to the caller
+            record = {
+                **base_record,
+                "status": "failed",
+                "stage": "seed_grasp",
+                "error": str(exc),
+                "evaluations": exc.evaluations,
+                "wall_time_s": time.perf_counter() - start,
+            }
+            write_json_atomic(out_dir / "result.json", record)
+            raise
 
         opt = config.optimizer
         settings = PSOSettings(

@@ -21,7 +21,15 @@ from .spatial import PalmPose
 
 
 class NoFeasibleGraspError(PinograspError):
-    """No feasible force-closure grasp was found within the budget."""
+    """No feasible force-closure grasp was found within the budget.
+
+    Attributes:
+        evaluations: the exact evaluations the search spent before giving up.
+    """
+
+    def __init__(self, message: str, evaluations: int = 0):
+        super().__init__(message)
+        self.evaluations = evaluations
 
 
 @dataclass(frozen=True)
@@ -169,5 +177,6 @@ def find_seed_grasp(
     raise NoFeasibleGraspError(
         f"no feasible grasp of {obj.name} with {hand.name} after {max_poses} palm poses "
         f"({evaluations} evaluations): the object may be too large or too small for the hand"
-        f"{detail}"
+        f"{detail}",
+        evaluations=evaluations,
     )

@@ -4,7 +4,10 @@
 ``out_dir/runs/<hand>__<object>__<method>__seed<seed>/`` and writes ``runs.csv`` (DESIGN's
 columns), ``summary.md`` (median, IQR and success rate per method, paired Wilcoxon signed-rank
 tests between methods) and plots. A run whose ``result.json`` says ``completed`` is not redone, so
-an interrupted study resumes where it stopped. Runs go to worker processes (``executor: {kind:
+an interrupted study resumes where it stopped. A run that fails with a pinograsp error (no feasible
+seed grasp for that object and hand, a mesh that does not load) is recorded as a ``failed`` row
+with its message in ``result.json`` and in ``summary.md``, and the study goes on; failed runs are
+not redone on resume unless asked (``retry_failed``), since under a fixed seed they fail again. Runs go to worker processes (``executor: {kind:
 local}``, a ``ProcessPoolExecutor``) or to a Dask cluster (``{kind: dask, address: ...}``; a
 ``LocalCluster`` when no address is given; needs ``pip install 'pinograsp[dask]'``).
 """
@@ -15,6 +18,7 @@ import csv
 import io
 import json
 import math
+import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from itertools import combinations
@@ -26,7 +30,7 @@ import yaml
 from pydantic import Field
 
 from .config import RunConfig, _Section, check_keys, read_yaml, set_override, validate_run_config
-from .errors import ConfigError
+from .errors import ConfigError, PinograspError
 
 RUNS_COLUMNS = [
     "method",
@@ -39,6 +43,7 @@ RUNS_COLUMNS = [
     "feasible",
     "evaluations",
     "wall_time_s",
+    "status",
 ]
 
 
@@ -104,37 +109,69 @@ def expand_runs(study: StudyConfig, base_dir: Path) -> list[tuple[str, RunConfig
     return runs
 
 
-def _run_one(config_dict: dict, out_dir: str, base_dir: str) -> dict:
-    """Worker: one run (skipped when already completed); returns its runs.csv row."""
-    from .experiments import run
+def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool = False) -> dict:
+    """Worker: one run (skipped when already completed, or failed and not retried); its row."""
+    from .experiments import run, write_json_atomic
 
     out = Path(out_dir)
     result_path = out / "result.json"
     if result_path.is_file():
         record = json.loads(result_path.read_text())
-        if record.get("status") == "completed":
+        if record.get("status") == "completed" or (
+            record.get("status") == "failed" and not retry_failed
+        ):
             return _row(record)
     config = validate_run_config(config_dict)
-    outcome = run(config, out, Path(base_dir))
+    start = time.perf_counter()
+    try:
+        outcome = run(config, out, Path(base_dir))
+    except PinograspError as exc:
+        record = json.loads(result_path.read_text()) if result_path.is_file() else {}
+        if record.get("status") != "failed":  # run() records seed-search failures itself
+            record = {
+                "name": config.name,
+                "hand": _label(config_dict["hand"]),
+                "object": {"name": _label(config_dict["object"])},
+                "seed": config.seed,
+                "method": config.optimizer.method,
+                "status": "failed",
+                "stage": "setup",
+                "error": f"{type(exc).__name__}: {exc}",
+                "evaluations": 0,
+                "wall_time_s": time.perf_counter() - start,
+            }
+            write_json_atomic(result_path, record)
+        return _row(record)
     return _row(outcome.result)
 
 
 def _row(record: dict) -> dict:
-    final = record["final"]
-    return {
+    """The runs.csv row of a result.json record (NaN qualities for a failed run)."""
+    row = {
         "method": record["method"],
         "object": record["object"]["name"],
         "hand": record["hand"],
         "seed": record["seed"],
-        "final_quality": final["quality"],
-        "final_epsilon": final["epsilon"],
-        "final_condition_number": final["condition_number"]
-        if final["condition_number"] is not None
-        else math.inf,
-        "feasible": final["feasible"],
-        "evaluations": record["evaluations"],
+        "final_quality": math.nan,
+        "final_epsilon": math.nan,
+        "final_condition_number": math.nan,
+        "feasible": False,
+        "evaluations": record.get("evaluations", 0),
         "wall_time_s": record["wall_time_s"],
+        "status": record["status"],
+        "error": record.get("error", ""),
     }
+    final = record.get("final")
+    if final is not None:
+        row.update(
+            final_quality=final["quality"],
+            final_epsilon=final["epsilon"],
+            final_condition_number=final["condition_number"]
+            if final["condition_number"] is not None
+            else math.inf,
+            feasible=final["feasible"],
+        )
+    return row
 
 
 def _executor(study: StudyConfig):
@@ -153,8 +190,16 @@ def _executor(study: StudyConfig):
     return Client(cluster), cluster
 
 
-def run_study(study: StudyConfig, out_dir: str | Path, base_dir: Path | None = None) -> list[dict]:
-    """Run (or resume) a study and write runs.csv, summary.md and the plots."""
+def run_study(
+    study: StudyConfig,
+    out_dir: str | Path,
+    base_dir: Path | None = None,
+    retry_failed: bool = False,
+) -> list[dict]:
+    """Run (or resume) a study and write runs.csv, summary.md and the plots.
+
+    Returns one row per run (``RUNS_COLUMNS`` plus ``error``, the message of a failed run).
+    """
     from .experiments import write_text_atomic
 
     base_dir = base_dir or Path.cwd()
@@ -163,7 +208,8 @@ def run_study(study: StudyConfig, out_dir: str | Path, base_dir: Path | None = N
     write_text_atomic(out_dir / "study.yaml", yaml.safe_dump(study.model_dump(), sort_keys=False))
     runs = expand_runs(study, base_dir)
     jobs = [
-        (cfg.model_dump(), str(out_dir / "runs" / name), str(base_dir)) for name, cfg, _ in runs
+        (cfg.model_dump(), str(out_dir / "runs" / name), str(base_dir), retry_failed)
+        for name, cfg, _ in runs
     ]
     executor, cluster = _executor(study)
     try:
@@ -187,7 +233,7 @@ def write_runs_csv(path: Path, rows: list[dict]) -> None:
     from .experiments import write_text_atomic
 
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=RUNS_COLUMNS)
+    writer = csv.DictWriter(buf, fieldnames=RUNS_COLUMNS, extrasaction="ignore")
     writer.writeheader()
     for row in sorted(rows, key=lambda r: (r["hand"], r["object"], r["method"], r["seed"])):
         writer.writerow(row)
@@ -195,29 +241,45 @@ def write_runs_csv(path: Path, rows: list[dict]) -> None:
 
 
 def summary_markdown(rows: list[dict]) -> str:
-    """Median, IQR and success rate per (hand, object, method); paired Wilcoxon tests."""
+    """Median, IQR and success rate per (hand, object, method); paired Wilcoxon tests.
+
+    Qualities are taken over the runs that finished (``status`` ``completed``); ``success`` is the
+    share of all runs whose final grasp is feasible, so a failed run counts against it. Failed
+    runs are listed with their messages at the end.
+    """
     from scipy.stats import wilcoxon
+
+    def finished(r: dict) -> bool:
+        return r.get("status", "completed") == "completed" and np.isfinite(r["final_quality"])
 
     out = [
         "# Study summary",
         "",
-        "| hand | object | method | runs | success | median Q | IQR Q | median wall time [s] |",
-        "|---|---|---|---|---|---|---|---|",
+        "| hand | object | method | runs | failed | success | median Q | IQR Q "
+        "| median wall time [s] |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault((r["hand"], r["object"], r["method"]), []).append(r)
     for (hand, obj, method), rs in sorted(groups.items()):
-        q = np.array([r["final_quality"] for r in rs])
+        q = np.array([r["final_quality"] for r in rs if finished(r)])
+        failed = sum(not finished(r) for r in rs)
         ok = np.mean([bool(r["feasible"]) for r in rs])
-        q25, q50, q75 = np.percentile(q, [25, 50, 75])
+        if len(q):
+            q25, q50, q75 = np.percentile(q, [25, 50, 75])
+            median, iqr = f"{q50:.4g}", f"[{q25:.4g}, {q75:.4g}]"
+        else:
+            median = iqr = "n/a"
         wall = np.median([r["wall_time_s"] for r in rs])
         out.append(
-            f"| {hand} | {obj} | {method} | {len(rs)} | {ok:.0%} | {q50:.4g} | [{q25:.4g}, {q75:.4g}] | {wall:.1f} |"
+            f"| {hand} | {obj} | {method} | {len(rs)} | {failed} | {ok:.0%} | {median} | {iqr} "
+            f"| {wall:.1f} |"
         )
     out += [
         "",
-        "Paired Wilcoxon signed-rank tests on the final quality (pairs: same hand, object, seed):",
+        "Paired Wilcoxon signed-rank tests on the final quality (pairs: same hand, object, seed,",
+        "both runs finished):",
         "",
         "| hand | object | A | B | pairs | median(A - B) | p |",
         "|---|---|---|---|---|---|---|",
@@ -225,16 +287,14 @@ def summary_markdown(rows: list[dict]) -> str:
     methods = sorted({r["method"] for r in rows})
     for hand, obj in sorted({(r["hand"], r["object"]) for r in rows}):
         for a, b in combinations(methods, 2):
-            qa = {
-                r["seed"]: r["final_quality"]
-                for r in rows
-                if (r["hand"], r["object"], r["method"]) == (hand, obj, a)
-            }
-            qb = {
-                r["seed"]: r["final_quality"]
-                for r in rows
-                if (r["hand"], r["object"], r["method"]) == (hand, obj, b)
-            }
+            qa, qb = (
+                {
+                    r["seed"]: r["final_quality"]
+                    for r in rows
+                    if (r["hand"], r["object"], r["method"]) == (hand, obj, m) and finished(r)
+                }
+                for m in (a, b)
+            )
             seeds = sorted(set(qa) & set(qb))
             d = np.array([qa[s] - qb[s] for s in seeds])
             if len(d) < 2 or np.all(d == 0):
@@ -243,6 +303,15 @@ def summary_markdown(rows: list[dict]) -> str:
                 p = f"{wilcoxon(d).pvalue:.3g}"
             med = f"{np.median(d):.4g}" if len(d) else "n/a"
             out.append(f"| {hand} | {obj} | {a} | {b} | {len(d)} | {med} | {p} |")
+    failures = [r for r in rows if not finished(r)]
+    if failures:
+        out += ["", "Runs that did not finish:", ""]
+        for r in sorted(failures, key=lambda r: (r["hand"], r["object"], r["method"], r["seed"])):
+            message = r.get("error") or r.get("status", "")
+            out.append(
+                f"- {r['hand']} / {r['object']} / {r['method']} / seed {r['seed']} "
+                f"({r.get('status', '?')}): {message}"
+            )
     return "\n".join(out) + "\n"
 
 
@@ -262,6 +331,7 @@ def save_study_plots(out_dir: Path, rows: list[dict]) -> None:
                 r["final_quality"]
                 for r in rows
                 if (r["hand"], r["object"], r["method"]) == (hand, obj, m)
+                and np.isfinite(r["final_quality"])
             ]
             for m in methods
         ]
@@ -306,7 +376,8 @@ def save_study_plots(out_dir: Path, rows: list[dict]) -> None:
             ax.set_xlabel(label)
             ax.set_ylabel("best quality Q (median, IQR)")
             ax.set_title(f"{hand} / {obj}", fontsize=9)
-            ax.legend(fontsize=8)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out_dir / fname, dpi=90)
         plt.close(fig)

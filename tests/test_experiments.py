@@ -197,6 +197,9 @@ def test_object_too_large_or_too_small(tmp_path, capsys, size):
     )
     assert code == 2
     assert "no feasible grasp of cube with dlr_hit2 after 30 palm poses" in capsys.readouterr().err
+    record = json.loads((tmp_path / "o" / "result.json").read_text())  # the failure is on disk
+    assert record["status"] == "failed" and record["stage"] == "seed_grasp"
+    assert "no feasible grasp of cube" in record["error"]
 
 
 def test_ctrl_c_keeps_what_was_computed(tmp_path, monkeypatch):

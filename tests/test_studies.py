@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import pytest
@@ -105,3 +106,44 @@ def test_dask_local_cluster_gives_the_same_numbers(local_study, tmp_path):
     assert main(["study", str(path), "--out", str(out)]) == 0
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]  # noqa: E731
     assert strip(read_rows(out / "runs.csv")) == strip(read_rows(local_out / "runs.csv"))
+
+
+def test_a_failing_combination_is_recorded_and_the_study_goes_on(tmp_path, capsys):
+    import trimesh
+
+    tiny = tmp_path / "tiny_cube.stl"
+    trimesh.creation.box(extents=(0.006, 0.006, 0.006)).export(tiny)
+    base = {**STUDY["base"], "seed_grasp": {"max_poses": 40}}
+    path = write_study(
+        tmp_path,
+        base=base,
+        methods=["pso"],
+        objects=["parallelepiped", {"path": str(tiny)}, {"path": str(tmp_path / "gone.stl")}],
+        seeds=[4],
+    )
+    out = tmp_path / "out"
+    assert main(["study", str(path), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "2 of 3 runs did not finish" in err and "--retry-failed" in err
+    rows = {r["object"]: r for r in read_rows(out / "runs.csv")}
+    assert rows["parallelepiped"]["status"] == "completed"
+    assert rows["parallelepiped"]["feasible"] == "True"
+    for name in ("tiny_cube", "gone"):
+        assert rows[name]["status"] == "failed" and rows[name]["feasible"] == "False"
+        assert rows[name]["final_quality"] == "nan"
+    failed = out / "runs" / "dlr_hit2__tiny_cube__pso__seed4" / "result.json"
+    record = json.loads(failed.read_text())
+    assert record["stage"] == "seed_grasp"  # the seed search's spent evaluations, as it says
+    assert f"({rows['tiny_cube']['evaluations']} evaluations)" in record["error"]
+    summary = (out / "summary.md").read_text()
+    assert "| dlr_hit2 | tiny_cube | pso | 1 | 1 | 0% | n/a |" in summary
+    assert "no feasible grasp of tiny_cube with dlr_hit2 after 40 palm poses" in summary
+    assert "MissingFileError: mesh file not found" in summary
+
+    # resuming keeps the failed records (they would fail again under the same seed) ...
+    stamp = failed.stat().st_mtime_ns
+    assert main(["study", str(path), "--out", str(out)]) == 1
+    assert failed.stat().st_mtime_ns == stamp
+    # ... and --retry-failed reruns them
+    assert main(["study", str(path), "--out", str(out), "--retry-failed"]) == 1
+    assert failed.stat().st_mtime_ns != stamp
