@@ -32,7 +32,7 @@ penetrates is rejected), not inside the NLP.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
@@ -41,6 +41,7 @@ from scipy.spatial.transform import Rotation
 
 from .casadi_kinematics import CasadiKinematics
 from .contact import friction_pyramid, primitive_wrenches
+from .errors import UnknownNameError
 from .evaluation import EvaluationResult, GraspEvaluator
 
 
@@ -55,7 +56,16 @@ class RefinementSettings:
     palm_step: float = 0.01  # [m] palm translation bound a round
     rotation_step: float = 0.1  # [rad] palm rotation bound a round
     joint_step: float = 0.3  # [rad] joint move bound a round
+    limit_margin: float = 0.02  # [rad] the NLP stays this far inside the joint limits, so that the
+    # exact IK still reaches the re-projected fingertip targets (they move by up to ~0.1 mm)
     link_samples: int = 5  # points along each capsule axis kept out of the object
+    surface_model: str = "quadric"  # local model at each contact: "quadric" fit or face "plane"
+    fit_radius: float = 0.008  # [m] mesh vertices within this distance shape the quadric
+    exchanges: int = 3  # re-solves a round that add the facets binding at the NLP's solution
+
+    def __post_init__(self) -> None:
+        if self.surface_model not in ("quadric", "plane"):
+            raise UnknownNameError("surface model", self.surface_model, ["plane", "quadric"])
 
 
 @dataclass
@@ -68,6 +78,7 @@ class RefinementResult:
     exact_evaluations: int
     ipopt_status: list[str] = field(default_factory=list)
     ipopt_iterations: list[int] = field(default_factory=list)
+    steps: list[str] = field(default_factory=list)  # what became of each re-scored step
     wall_time_s: float = 0.0
 
 
@@ -96,121 +107,235 @@ def _extreme_eigenvalues(A):
 
 
 def _gram_extremes(J):
-    """Extreme eigenvalues of J J^T (3 x 3) for a finger with more than three joints."""
-    return _extreme_eigenvalues(J @ J.T)
+    """Largest and smallest nonzero-rank eigenvalues of the Gram matrix of a 3 x n block J.
+
+    The squared extreme singular values of J: from J^T J for n <= 3 (closed forms for n = 1, 2
+    and Smith's for n = 3) and from J J^T (3 x 3) for n > 3.
+    """
+    n = J.shape[1]
+    if n == 1:
+        value = ca.dot(J, J)
+        return value, value
+    if n == 2:
+        A = J.T @ J
+        mean = (A[0, 0] + A[1, 1]) / 2
+        radius = ca.sqrt(((A[0, 0] - A[1, 1]) / 2) ** 2 + A[0, 1] ** 2 + 1e-30)
+        return mean + radius, mean - radius
+    return _extreme_eigenvalues(J.T @ J if n == 3 else J @ J.T)
+
+
+def segment_closest_parameters(p0, p1, q0, q1) -> tuple[float, float]:
+    """Parameters (s, t) in [0, 1] of the closest points of segments p0-p1 and q0-q1 (3,)."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    if a <= 1e-18 and e <= 1e-18:
+        return 0.0, 0.0
+    if a <= 1e-18:
+        return 0.0, float(np.clip(f / e, 0.0, 1.0))
+    c = float(d1 @ r)
+    if e <= 1e-18:
+        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
+    b = float(d1 @ d2)
+    denom = a * e - b * b
+    s_ = float(np.clip((b * f - c * e) / denom, 0.0, 1.0)) if denom > 1e-18 else 0.0
+    t_ = (b * s_ + f) / e
+    if t_ < 0.0:
+        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
+    if t_ > 1.0:
+        return float(np.clip((b - c) / a, 0.0, 1.0)), 1.0
+    return s_, float(t_)
+
+
+def _why(result: EvaluationResult) -> str:
+    """The kinds of violation of an infeasible result ('' when feasible)."""
+    return ", ".join(sorted({v.kind for v in result.violations}))
+
+
+class _Packer:
+    """Names and shapes of the blocks of one flat parameter vector (CasADi ``p``)."""
+
+    def __init__(self):
+        self.blocks: dict[str, tuple[int, tuple[int, ...]]] = {}
+        self.size = 0
+
+    def add(self, name: str, *shape: int) -> None:
+        self.blocks[name] = (self.size, shape)
+        self.size += int(np.prod(shape))
+
+    def symbols(self, p) -> dict:
+        """name -> SX block (vectors as columns, matrices reshaped row-major)."""
+        out = {}
+        for name, (offset, shape) in self.blocks.items():
+            n = int(np.prod(shape))
+            block = p[offset : offset + n]
+            if len(shape) == 2:
+                block = ca.reshape(block, shape[1], shape[0]).T  # row-major
+            out[name] = block
+        return out
+
+    def pack(self, values: dict) -> np.ndarray:
+        p = np.zeros(self.size)
+        for name, (offset, shape) in self.blocks.items():
+            value = np.asarray(values[name], dtype=float)
+            if value.size != int(np.prod(shape)):
+                raise ValueError(f"parameter block {name}: size {value.size}, expected {shape}")
+            p[offset : offset + value.size] = value.ravel()
+        return p
 
 
 class GraspRefiner:
-    """Builds and solves the refinement NLP for one evaluator (hand, object, chart, objective)."""
+    """Builds and solves the refinement NLP for one evaluator (hand, object, chart, objective).
+
+    The NLP's structure (the kinematics, the constraint and objective expressions, IPOPT's
+    derivative functions) is built once per refiner, with everything a round changes — the
+    start's palm rotation, the contacts' face planes, the hull facets' normals, the
+    linearisations of the link distances, the soft-extremum temperatures — as CasADi parameters;
+    a round only computes those numbers and calls the solver. (Building the solver costs about
+    ten IPOPT solves; doing it once instead of every round is what keeps a refinement near 1 s.)
+    """
 
     def __init__(self, evaluator: GraspEvaluator, settings: RefinementSettings | None = None):
         self.evaluator = evaluator
         self.settings = settings or RefinementSettings()
         self.hand = evaluator.hand
         self._kin = CasadiKinematics(self.hand.model)
+        self._structure: dict | None = None
+        self._solver = None
+        self._vertex_tree = None
 
-    # ------------------------------------------------------------------ the NLP of one round
-    def build(self, start: EvaluationResult) -> dict:
-        """The NLP around ``start`` (inspectable before IPOPT runs): CasADi pieces and data."""
+    # ------------------------------------------------------------ the NLP's structure (once)
+    def _build_structure(self) -> dict:
         ev, hand, s = self.evaluator, self.hand, self.settings
-        obj = ev.object
-        F, r, nq = len(hand.fingers), hand.fingertip_radius, hand.nq
-        points0 = np.array([c.point for c in start.contacts])
-        faces = obj.closest_points(points0)[0].faces
-        normals = obj.face_normals[faces]
-        anchors = obj.vertices[obj.faces[faces, 0]]
+        F, r, nq, m, K = len(hand.fingers), hand.fingertip_radius, hand.nq, ev.num_edges, s.facets
+        mu, L = ev.mu, ev.torque_scale
+        shapes = hand.collision_shapes
+        sample_points = []  # (capsule radius, joint id, point in the joint frame)
+        for k in ev._capsule_shapes:
+            shape = shapes[k]
+            half = shape.geometry.halfLength
+            for u in np.linspace(-1.0, 1.0, s.link_samples):
+                local = shape.placement @ np.array([0.0, 0.0, u * half, 1.0])
+                sample_points.append((shape.geometry.radius, shape.joint_id, local[:3]))
+        S = len(sample_points)
+        # segments (capsules; fingertip spheres as zero-length ones) of different fingers
+        segments = []  # (finger, joint id, p0, p1, radius) in the joint frame
+        finger_of = ev._shape_finger
+        for k, shape in enumerate(shapes):
+            if finger_of[k] < 0:
+                continue
+            if shape.capsule is not None:
+                p0, p1, radius = shape.capsule
+            elif shape.is_fingertip:
+                p0 = p1 = shape.placement[:3, 3]
+                radius = float(shape.geometry.radius)
+            else:
+                continue
+            segments.append(
+                (int(finger_of[k]), shape.joint_id, np.asarray(p0), np.asarray(p1), radius)
+            )
+        pairs = [
+            (a, b)
+            for a in range(len(segments))
+            for b in range(a + 1, len(segments))
+            if segments[a][0] != segments[b][0]
+        ]
+
+        pk = _Packer()
+        pk.add("R0", 3, 3)
+        pk.add("anchor", F, 3)  # the start's contact points
+        pk.add("frame", F, 9)  # rows t1, t2, n0 (n0: the contact face's outward normal)
+        pk.add("curvature", F, 3)  # h(u, v) = a u^2 + b u v + c v^2 along -... see module doc
+        pk.add("pyramid_t1", F, 3)  # the friction pyramid's first tangent at the start
+        pk.add("link_grad", max(S, 1), 3)
+        pk.add("pair_s", max(len(pairs), 1), 2)  # closest-point parameters on the two segments
+        pk.add("pair_normal", max(len(pairs), 1), 3)  # their unit separation (palm frame)
+        pk.add("U", K, 6)  # hull facet normals, fixed this round
+        pk.add("pad", K, 1)  # 0 for a facet, a large value for a padding row (fewer facets)
+        pk.add("beta", 2)  # soft-max (support) and soft-min (facets) sharpness
+        pk.add("tip_local", F, 3)  # contact point in the tip frame, for the Jacobian blocks
+        pk.add("b_eig", 1)
+        p = ca.SX.sym("p", pk.size)
+        P = pk.symbols(p)
 
         q = ca.SX.sym("q", nq)
         t = ca.SX.sym("t", 3)
         delta = ca.SX.sym("delta", 3)
-        R0 = ca.DM(start.palm.rotation)
-        R = R0 @ _rotation(delta)
+        uv = ca.SX.sym("uv", 2 * F)  # contact coordinates in each contact's tangent plane [m]
+        z = ca.vertcat(q, t, delta, uv)
+        R = P["R0"] @ _rotation(delta)
         poses = self._kin.joint_poses(q)
-        tips_P = [self._kin.frame_position(q, f.tip_frame, poses) for f in hand.fingers]
-        tips = [R @ c + t for c in tips_P]
-        c0 = points0 + r * normals
+        tips = [R @ self._kin.frame_position(q, f.tip_frame, poses) + t for f in hand.fingers]
 
-        g, lbg, ubg = [], [], []
+        g = []
+        points, normals = [], []
         for i in range(F):
-            n_i = ca.DM(normals[i])
-            g.append(ca.dot(n_i, tips[i] - ca.DM(anchors[i])) - r)
-            lbg.append(0.0)
-            ubg.append(0.0)
-            move = tips[i] - ca.DM(c0[i])
-            tangential = move - n_i * ca.dot(n_i, move)
-            g.append(ca.dot(tangential, tangential))
-            lbg.append(0.0)
-            ubg.append(s.trust_radius**2)
+            t1, t2, n0 = (P["frame"][i, 3 * k : 3 * k + 3].T for k in range(3))
+            a_, b_, c_ = (P["curvature"][i, k] for k in range(3))
+            u, v = uv[2 * i], uv[2 * i + 1]
+            height = a_ * u**2 + b_ * u * v + c_ * v**2
+            point = P["anchor"][i, :].T + u * t1 + v * t2 + height * n0
+            normal = n0 - (2 * a_ * u + b_ * v) * t1 - (b_ * u + 2 * c_ * v) * t2
+            normal = normal / ca.norm_2(normal)
+            points.append(point)
+            normals.append(normal)
+            g.append(tips[i] - (point + r * normal))  # the tip sphere touches the local surface
+            g.append(u**2 + v**2)  # <= trust_radius^2: where the local model holds
+        link_points = []
+        for k, (_, joint, local) in enumerate(sample_points):
+            R_j, p_j = poses[joint]
+            x = R @ (R_j @ ca.DM(local) + p_j) + t
+            link_points.append(x)
+            g.append(ca.dot(P["link_grad"][k, :].T, x))  # >= radius - s0 + grad . x0
+        link_positions = ca.Function(
+            "link_points", [z, p], [ca.horzcat(*link_points) if link_points else ca.SX(3, 0)]
+        )
+        # fingers apart: the separation of the segments' closest points at the start, linearised
+        # (palm frame, so the palm's motion drops out), >= the sum of the radii
+        ends = []
+        for k, (a, b) in enumerate(pairs):
+            y = []
+            for seg, t_ in ((segments[a], P["pair_s"][k, 0]), (segments[b], P["pair_s"][k, 1])):
+                _, joint, p0, p1, _ = seg
+                R_j, p_j = poses[joint]
+                y.append(R_j @ (ca.DM(p0) + t_ * ca.DM(p1 - p0)) + p_j)
+            g.append(ca.dot(P["pair_normal"][k, :].T, y[0] - y[1]))
+        for _, joint, p0, p1, _ in segments:
+            R_j, p_j = poses[joint]
+            ends += [R_j @ ca.DM(p0) + p_j, R_j @ ca.DM(p1) + p_j]
+        segment_ends = ca.Function(
+            "segment_ends", [q], [ca.horzcat(*ends) if ends else ca.SX(3, 0)]
+        )
 
-        # links out of the object: points along each capsule axis keep their signed distance,
-        # linearised at the start (first order, valid within the step bounds), >= the radius
-        ev_shapes = hand.collision_shapes
-        reach = s.trust_radius + s.palm_step + 0.1 * s.joint_step
-        samples = []  # (radius, symbolic point) along every capsule axis
-        for k in ev._capsule_shapes:
-            shape = ev_shapes[k]
-            half = shape.geometry.halfLength
-            R_j, p_j = poses[shape.joint_id]
-            for u in np.linspace(-1.0, 1.0, s.link_samples):
-                local = shape.placement @ np.array([0.0, 0.0, u * half, 1.0])
-                samples.append((shape.geometry.radius, R @ (R_j @ ca.DM(local[:3]) + p_j) + t))
-        if samples:
-            at_start = ca.Function("x", [q, t, delta], [ca.horzcat(*[x for _, x in samples])])
-            X0 = np.asarray(at_start(start.q, start.palm.position, np.zeros(3))).T  # (S, 3)
-            sd0, surface = obj.signed_closest(X0)
-            for (radius, x_sym), x0, s0, c0_, n0 in zip(
-                samples, X0, sd0, surface.points, surface.normals, strict=True
-            ):
-                if s0 > radius + reach:
-                    continue  # too far to come into contact within this round
-                d = x0 - c0_
-                norm = np.linalg.norm(d)
-                grad = d / norm * np.sign(s0) if norm > 1e-12 else n0
-                g.append(s0 + ca.dot(ca.DM(grad), x_sym - ca.DM(x0)))
-                lbg.append(radius)
-                ubg.append(np.inf)
-
-        # epsilon surrogate: soft-min over the closest facets of the current hull
-        L, mu, m = ev.torque_scale, ev.mu, ev.num_edges
-        forces = friction_pyramid(normals, mu, m)  # (F, m, 3), fixed this round
-        W0 = primitive_wrenches(points0, normals, mu, m, L)
-        hull = ConvexHull(W0, qhull_options="QJ")
-        order = np.argsort(-hull.equations[:, -1])[: s.facets]  # offsets closest to 0 first
-        contact_points = [tips[i] - r * ca.DM(normals[i]) for i in range(F)]
+        # epsilon surrogate: the friction pyramids turn with the local normals
+        angle = 2 * np.pi * np.arange(m) / m
         wrench_rows = []
         for i in range(F):
+            d = -normals[i]
+            t1 = P["pyramid_t1"][i, :].T
+            t1 = t1 - ca.dot(t1, d) * d
+            t1 = t1 / ca.norm_2(t1)
+            t2 = ca.cross(d, t1)
             for j in range(m):
-                f = ca.DM(forces[i, j])
-                wrench_rows.append(ca.horzcat(f.T, (ca.cross(contact_points[i], f) / L).T))
+                f = d + mu * (np.cos(angle[j]) * t1 + np.sin(angle[j]) * t2)
+                wrench_rows.append(ca.horzcat(f.T, (ca.cross(points[i], f) / L).T))
         W = ca.vertcat(*wrench_rows)  # (F m, 6)
-        U = ca.DM(hull.equations[order, :6])  # outward unit facet normals, fixed this round
-        support = U @ W.T  # (K, F m): u_k . w_v
-        eps0 = max(start.epsilon, 1e-9)
-        beta_max, beta_min = 4.0 * s.beta / eps0, s.beta / eps0
-        h = ca.vertcat(
-            *[ca.logsumexp(beta_max * support[k, :].T) / beta_max for k in range(len(order))]
-        )  # soft support values h(u_k) = max_v u_k . w_v
-        z = ca.vertcat(q, t, delta)
-        z0 = np.concatenate([start.q, start.palm.position, np.zeros(3)])
-        eps_s = -ca.logsumexp(-beta_min * h) / beta_min  # stable soft-min over the facets
+        support = P["U"] @ W.T  # (K, F m): u_k . w_v
+        beta_max, beta_min = P["beta"][0], P["beta"][1]
+        h = (
+            ca.vertcat(*[ca.logsumexp(beta_max * support[k, :].T) / beta_max for k in range(K)])
+            + P["pad"]
+        )
+        eps_s = -ca.logsumexp(-beta_min * h) / beta_min
 
-        # 1 / n_c(H) from the per-finger blocks of the contact-point Jacobians (a point fixed on
-        # the distal link at the contact): the extreme eigenvalues of each 3 x 3 Gram block in
-        # closed form (Smith 1961), soft-max / soft-min across fingers
         lam_max, lam_min = [], []
         for i, f in enumerate(hand.fingers):
             R_tip, p_tip = self._kin.frame_pose(q, f.tip_frame, poses)
-            R_tip0 = np.asarray(ca.Function("R", [q], [R_tip])(start.q))
-            n_P = start.palm.rotation.T @ normals[i]
-            local = R_tip0.T @ (-r * n_P)  # the contact point in the tip frame at the start
-            J = ca.jacobian(p_tip + R_tip @ ca.DM(local), q)[:, f.q_indices.tolist()]
-            hi, lo = _extreme_eigenvalues(J.T @ J) if J.shape[1] == 3 else _gram_extremes(J)
+            point = p_tip + R_tip @ P["tip_local"][i, :].T
+            J = ca.jacobian(point, q)[:, f.q_indices.tolist()]
+            hi, lo = _gram_extremes(J)
             lam_max.append(hi)
             lam_min.append(lo)
-        scale = float(
-            np.mean([np.asarray(ca.Function("l", [q], [v])(start.q)).item() for v in lam_max])
-        )
-        b_eig = s.beta / max(scale, 1e-12)
+        b_eig = P["b_eig"]
         top = ca.logsumexp(b_eig * ca.vertcat(*lam_max)) / b_eig
         bottom = -ca.logsumexp(-b_eig * ca.vertcat(*lam_min)) / b_eig
         iota = ca.sqrt(ca.fmax(bottom, 0) / top + 1e-16)  # ~ sigma_min / sigma_max = 1 / n_c
@@ -222,49 +347,336 @@ class GraspRefiner:
             surrogate = 1000.0 * eps_s - iota
         else:
             surrogate = ev.objective.rho_weight * eps_s + ev.objective.isotropy_weight * iota
+        tip_poses = [self._kin.frame_pose(q, f.tip_frame, poses) for f in hand.fingers]
+        return {
+            "z": z,
+            "p": p,
+            "packer": pk,
+            "f": -surrogate,
+            "g": ca.vertcat(*g),
+            "samples": sample_points,
+            "link_points": link_positions,
+            "segments": segments,
+            "pairs": pairs,
+            "segment_ends": segment_ends,
+            "contact_points": ca.Function("contacts", [z, p], [ca.horzcat(*points).T]),
+            "contact_normals": ca.Function("normals", [z, p], [ca.horzcat(*normals).T]),
+            "wrenches": ca.Function("wrenches", [z, p], [W]),
+            "surrogate": ca.Function("surrogate", [z, p], [surrogate]),
+            "epsilon_surrogate": ca.Function("eps", [z, p], [eps_s]),
+            "iota": ca.Function("iota", [z, p], [iota]),
+            "lam_max": ca.Function("lam_max", [q, p], [ca.vertcat(*lam_max)]),
+            "tip_rotations": ca.Function("R_tips", [q], [ca.horzcat(*[R_ for R_, _ in tip_poses])]),
+        }
+
+    @property
+    def structure(self) -> dict:
+        if self._structure is None:
+            self._structure = self._build_structure()
+        return self._structure
+
+    def _get_solver(self):
+        if self._solver is None:
+            st = self.structure
+            options = {
+                "print_time": False,
+                "ipopt": {
+                    "print_level": 0,
+                    "max_iter": self.settings.max_iterations,
+                    "sb": "yes",
+                    "hessian_approximation": self.settings.hessian,
+                },
+            }
+            problem = {"x": st["z"], "p": st["p"], "f": st["f"], "g": st["g"]}
+            self._solver = ca.nlpsol("refine", "ipopt", problem, options)
+        return self._solver
+
+    # ------------------------------------------------------------ one round's numbers
+    def local_surfaces(self, points: np.ndarray, faces: np.ndarray):
+        """Local surface models at contact points (F, 3) on faces (F,).
+
+        Returns ``(frames, curvature)``: frames (F, 3, 3) with rows t1, t2, n0 (n0 the face's
+        outward normal) and curvature (F, 3) = (a, b, c) of the height h(u, v) = a u^2 + b u v +
+        c v^2 along n0 of the surface over the tangent plane: a least-squares fit to the mesh
+        vertices within ``fit_radius`` whose normals are within 45 degrees of n0 (so a box edge
+        does not bend a flat face), zero (the face plane) with ``surface_model="plane"`` or
+        fewer than three usable vertices.
+        """
+        obj, s = self.evaluator.object, self.settings
+        normals = obj.face_normals[faces]
+        helper = np.where(np.abs(normals[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        t1 = np.cross(normals, helper)
+        t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+        t2 = np.cross(normals, t1)
+        frames = np.stack([t1, t2, normals], axis=1)
+        curvature = np.zeros((len(points), 3))
+        if s.surface_model == "plane":
+            return frames, curvature
+        if self._vertex_tree is None:
+            from scipy.spatial import cKDTree
+
+            self._vertex_tree = cKDTree(obj.vertices)
+        vertex_normals = obj.vertex_normals
+        for i, (point, frame) in enumerate(zip(points, frames, strict=True)):
+            near = np.array(self._vertex_tree.query_ball_point(point, s.fit_radius), dtype=int)
+            if len(near):
+                near = near[vertex_normals[near] @ frame[2] > np.cos(np.pi / 4)]
+            if len(near) < 3:
+                continue
+            local = (obj.vertices[near] - point) @ frame.T  # (k, 3): u, v, height
+            u, v, w = local.T
+            design = np.column_stack([u * u, u * v, v * v])
+            coef, _, rank, _ = np.linalg.lstsq(design, w, rcond=1e-10)
+            if rank == 3:
+                curvature[i] = coef
+        return frames, curvature
+
+    def round_data(self, start: EvaluationResult, shrink: float = 1.0) -> dict:
+        """Parameter values, start point and bounds of the NLP around ``start``.
+
+        ``shrink`` scales the trust radius and the step bounds (the trust-region loop halves it
+        after a rejected step).
+        """
+        ev, hand = self.evaluator, self.hand
+        s = replace(
+            self.settings,
+            trust_radius=self.settings.trust_radius * shrink,
+            palm_step=self.settings.palm_step * shrink,
+            rotation_step=self.settings.rotation_step * shrink,
+            joint_step=self.settings.joint_step * shrink,
+        )
+        st = self.structure
+        obj = ev.object
+        F, r, m, K = len(hand.fingers), hand.fingertip_radius, ev.num_edges, s.facets
+        points0 = np.array([c.point for c in start.contacts])
+        faces = obj.closest_points(points0)[0].faces
+        normals = obj.face_normals[faces]
+        frames, curvature = self.local_surfaces(points0, faces)
+        z0 = np.concatenate([start.q, start.palm.position, np.zeros(3), np.zeros(2 * F)])
+
+        # the hull's facets closest to the origin
+        L, mu = ev.torque_scale, ev.mu
+        pyramid = friction_pyramid(normals, mu, m)  # (F, m, 3)
+        pyramid_t1 = (pyramid[:, 0, :] + normals) / mu if mu > 0 else frames[:, 0, :]
+        W0 = primitive_wrenches(points0, normals, mu, m, L)
+        hull = ConvexHull(W0, qhull_options="QJ")
+        first = max(1, K // 2) if s.exchanges else K  # the rest: room for exchanged facets
+        order = np.argsort(-hull.equations[:, -1])[:first]  # offsets closest to 0 first
+        eps0 = max(start.epsilon, 1e-9)
+        U = np.zeros((K, 6))
+        U[: len(order)] = hull.equations[order, :6]
+        pad = np.full(K, 20.0 * eps0)  # free rows (padding) never count
+        pad[: len(order)] = 0.0
+
+        R_tips = np.asarray(st["tip_rotations"](start.q)).reshape(3, F, 3)  # [:, i, :] = R_i
+        n_P = normals @ start.palm.rotation  # rows: R^T n_i (palm frame)
+        tip_local = np.array([R_tips[:, i, :].T @ (-r * n_P[i]) for i in range(F)])
+
+        values = {
+            "R0": start.palm.rotation,
+            "anchor": points0,
+            "frame": frames.reshape(F, 9),
+            "curvature": curvature,
+            "pyramid_t1": pyramid_t1,
+            "link_grad": np.zeros((max(len(st["samples"]), 1), 3)),
+            "pair_s": np.zeros((max(len(st["pairs"]), 1), 2)),
+            "pair_normal": np.zeros((max(len(st["pairs"]), 1), 3)),
+            "U": U,
+            "pad": pad,
+            "beta": [4.0 * s.beta / eps0, s.beta / eps0],
+            "tip_local": tip_local,
+            "b_eig": [1.0],
+        }
+        pk = st["packer"]
+        lam = np.asarray(st["lam_max"](start.q, pk.pack(values))).ravel()
+        values["b_eig"] = [s.beta / max(float(lam.mean()), 1e-12)]
+
+        lbg, ubg = [], []
+        for _ in range(F):
+            lbg += [0.0, 0.0, 0.0, 0.0]
+            ubg += [0.0, 0.0, 0.0, s.trust_radius**2]
+        samples = st["samples"]
+        if samples:  # links out: signed distances linearised at the start, >= the radius
+            reach = s.trust_radius + s.palm_step + 0.1 * s.joint_step
+            X0 = np.asarray(st["link_points"](z0, pk.pack(values))).T  # (S, 3)
+            sd0, surface = obj.signed_closest(X0)
+            d = X0 - surface.points
+            norm = np.linalg.norm(d, axis=1)
+            grad = np.where(
+                norm[:, None] > 1e-12,
+                d / np.maximum(norm, 1e-300)[:, None] * np.sign(sd0)[:, None],
+                surface.normals,
+            )
+            radii = np.array([radius for radius, _, _ in samples])
+            near = sd0 <= radii + reach  # the others cannot come into contact this round
+            values["link_grad"] = np.where(near[:, None], grad, 0.0)
+            lbg += list(np.where(near, radii - sd0 + np.einsum("ij,ij->i", grad, X0), -np.inf))
+            ubg += [np.inf] * len(samples)
+        pairs, segments = st["pairs"], st["segments"]
+        if pairs:
+            reach = 2 * s.trust_radius + s.joint_step * 0.1
+            ends = np.asarray(st["segment_ends"](start.q)).T.reshape(-1, 2, 3)  # palm frame
+            pair_s = np.zeros((len(pairs), 2))
+            pair_n = np.zeros((len(pairs), 3))
+            for k, (a, b) in enumerate(pairs):
+                (pa0, pa1), (pb0, pb1) = ends[a], ends[b]
+                sa, sb = segment_closest_parameters(pa0, pa1, pb0, pb1)
+                gap = (pa0 + sa * (pa1 - pa0)) - (pb0 + sb * (pb1 - pb0))
+                dist = float(np.linalg.norm(gap))
+                radii = segments[a][4] + segments[b][4]
+                if dist > radii + reach or dist < 1e-9:
+                    lbg.append(-np.inf)  # too far to touch this round (or already crossing)
+                else:
+                    pair_s[k], pair_n[k] = (sa, sb), gap / dist
+                    lbg.append(min(radii, dist))  # never stricter than where it starts
+                ubg.append(np.inf)
+            values["pair_s"], values["pair_normal"] = pair_s, pair_n
+        trust = np.full(2 * F, s.trust_radius)
         lbx = np.concatenate(
             [
-                np.maximum(hand.lower, start.q - s.joint_step),
+                np.maximum(
+                    np.minimum(hand.lower + s.limit_margin, start.q), start.q - s.joint_step
+                ),
                 start.palm.position - s.palm_step,
                 np.full(3, -s.rotation_step),
+                -trust,
             ]
         )
         ubx = np.concatenate(
             [
-                np.minimum(hand.upper, start.q + s.joint_step),
+                np.minimum(
+                    np.maximum(hand.upper - s.limit_margin, start.q), start.q + s.joint_step
+                ),
                 start.palm.position + s.palm_step,
                 np.full(3, s.rotation_step),
+                trust,
             ]
         )
         return {
-            "z": z,
-            "f": -surrogate,
-            "g": ca.vertcat(*g),
-            "lbg": lbg,
-            "ubg": ubg,
+            "p": pk.pack(values),
+            "values": values,
+            "eps0": eps0,
+            "z0": z0,
             "lbx": lbx,
             "ubx": ubx,
-            "z0": z0,
-            "surrogate": ca.Function("surrogate", [z], [surrogate]),
-            "epsilon_surrogate": ca.Function("eps", [z], [eps_s]),
-            "iota": ca.Function("iota", [z], [iota]),
+            "lbg": np.array(lbg),
+            "ubg": np.array(ubg),
             "R0": start.palm.rotation,
             "normals": normals,
+            "curvature": curvature,
         }
+
+    def build(self, start: EvaluationResult) -> dict:
+        """The NLP around ``start``, inspectable before IPOPT runs.
+
+        Returns the round's data (see :meth:`round_data`) plus the symbolic variables ``z``
+        (q, palm position, palm rotation vector: nq + 6), the objective ``f`` (minus the
+        surrogate) and constraints ``g`` with this round's parameters substituted, and
+        functions of z alone: ``surrogate``, ``epsilon_surrogate``, ``iota`` (~ 1 / n_c).
+        """
+        st = self.structure
+        data = self.round_data(start)
+        p = ca.DM(data["p"])
+        z = st["z"]
+        bind = {
+            name: ca.Function(name, [z], [st[name](z, p)])
+            for name in ("surrogate", "epsilon_surrogate", "iota")
+        }
+        f = ca.substitute(st["f"], st["p"], p)
+        g = ca.substitute(st["g"], st["p"], p)
+        return {**data, "z": z, "f": f, "g": g, **bind}
+
+    def lift(self, nlp: dict, z: np.ndarray) -> np.ndarray:
+        """z with its contact coordinates (u, v) set where the fingertips of its q and palm touch
+        the local surface models (a fixed-point iteration of tip = s(u, v) + r n(u, v))."""
+        st, nq, F = self.structure, self.hand.nq, len(self.hand.fingers)
+        z = np.array(z, dtype=float)
+        palm_R = nlp["R0"] @ Rotation.from_rotvec(z[nq + 3 : nq + 6]).as_matrix()
+        from .spatial import PalmPose
+
+        tips = self.hand.tip_positions(z[:nq], PalmPose(z[nq : nq + 3], palm_R))
+        values = nlp["values"]
+        frames = np.asarray(values["frame"]).reshape(F, 3, 3)
+        anchors = np.asarray(values["anchor"])
+        r = self.hand.fingertip_radius
+        for _ in range(20):
+            normals = np.asarray(st["contact_normals"](z, nlp["p"]))
+            offset = tips - r * normals - anchors
+            z[nq + 6 :] = np.einsum("fkj,fj->fk", frames[:, :2, :], offset).ravel()
+        return z
 
     def _candidate(self, nlp: dict, z: np.ndarray) -> np.ndarray:
         """NLP solution -> candidate vector of the exact evaluator (contacts re-projected)."""
-        ev, hand = self.evaluator, self.hand
-        nq = hand.nq
-        q, t, delta = z[:nq], z[nq : nq + 3], z[nq + 3 :]
-        R = nlp["R0"] @ Rotation.from_rotvec(delta).as_matrix()
         from .spatial import PalmPose
 
-        palm = PalmPose(t, R)
-        tips = hand.tip_positions(q, palm)
-        surface, _ = ev.object.closest_points(tips - hand.fingertip_radius * nlp["normals"])
+        ev, nq = self.evaluator, self.hand.nq
+        t, delta = z[nq : nq + 3], z[nq + 3 : nq + 6]
+        palm = PalmPose(t, nlp["R0"] @ Rotation.from_rotvec(delta).as_matrix())
+        # the mesh points closest to the NLP's fingertip centres: for a face-interior point, the
+        # exact evaluator's fingertip (point + r * face normal) is then where the NLP put it, so
+        # the IK reaches it even where the mesh's face normals differ from the smooth model's
+        tips = self.hand.tip_positions(z[:nq], palm)
+        surface, _ = ev.object.closest_points(tips)
         coords = ev.chart.inverse(surface.points, surface.faces)
         return ev.encode(coords, palm)
+
+    def _solve(self, data: dict, x0: np.ndarray, out: RefinementResult) -> np.ndarray | None:
+        """One IPOPT solve of the round's NLP from x0; None (and the error recorded) on failure."""
+        try:
+            solver = self._get_solver()
+            sol = solver(
+                x0=x0,
+                p=data["p"],
+                lbx=data["lbx"],
+                ubx=data["ubx"],
+                lbg=data["lbg"],
+                ubg=data["ubg"],
+            )
+        except RuntimeError as exc:  # IPOPT failure: keep the best so far, record why
+            out.ipopt_status.append(f"error: {exc}")
+            return None
+        stats = solver.stats()
+        out.ipopt_status.append(str(stats.get("return_status")))
+        out.ipopt_iterations.append(int(stats.get("iter_count", 0)))
+        return np.asarray(sol["x"]).ravel()
+
+    def exchange_facets(self, data: dict, z: np.ndarray) -> bool:
+        """Add the facets that bind at ``z`` to the round's direction set (in place).
+
+        The surrogate's soft-min over fixed facet normals bounds epsilon from above; where the
+        NLP's solution moved the wrenches enough that another direction binds, the model's exact
+        epsilon (the hull of the NLP's own wrenches at z) is lower than the surrogate. Then the
+        closest facets of that hull go into the free rows (or replace the rows with the largest
+        support values), as in an exchange method for semi-infinite programs. Returns whether
+        the set changed (False: the surrogate agrees with the model's epsilon within 1 %).
+        """
+        st, values = self.structure, data["values"]
+        W = np.asarray(st["wrenches"](z, data["p"]))
+        try:
+            hull = ConvexHull(W, qhull_options="QJ")
+        except Exception:  # a degenerate model wrench set: nothing to add
+            return False
+        offsets = hull.equations[:, -1]
+        eps_model = max(0.0, -float(offsets.max()))
+        surrogate = float(st["epsilon_surrogate"](z, data["p"]))
+        if surrogate <= eps_model + 0.01 * data["eps0"]:
+            return False
+        U, pad = values["U"], values["pad"].reshape(-1)
+        used = pad == 0.0
+        heights = (U @ W.T).max(axis=1)
+        changed = False
+        for k in np.argsort(-offsets)[: max(1, len(U) // 8)]:
+            u = hull.equations[k, :6]
+            if -offsets[k] > surrogate or (used.any() and (U[used] @ u).max() > 1 - 1e-9):
+                continue
+            free = np.flatnonzero(~used)
+            slot = free[0] if len(free) else int(np.argmax(np.where(used, heights, -np.inf)))
+            U[slot], pad[slot], used[slot], heights[slot] = u, 0.0, True, -np.inf
+            changed = True
+        if changed:
+            values["pad"] = pad
+            data["p"] = st["packer"].pack(values)
+        return changed
 
     def refine(self, x: np.ndarray) -> RefinementResult:
         """Refine the grasp of candidate ``x``; never returns a worse or infeasible grasp."""
@@ -278,38 +690,32 @@ class GraspRefiner:
             out.ipopt_status.append("skipped: the input grasp is infeasible")
             out.wall_time_s = time.perf_counter() - start_time
             return out
-        for _ in range(self.settings.rounds):
-            nlp = self.build(best)
-            options = {
-                "print_time": False,
-                "ipopt": {
-                    "print_level": 0,
-                    "max_iter": self.settings.max_iterations,
-                    "sb": "yes",
-                    "hessian_approximation": self.settings.hessian,
-                },
-            }
-            try:
-                problem = {"x": nlp["z"], "f": nlp["f"], "g": nlp["g"]}
-                solver = ca.nlpsol("refine", "ipopt", problem, options)
-                sol = solver(
-                    x0=nlp["z0"], lbx=nlp["lbx"], ubx=nlp["ubx"], lbg=nlp["lbg"], ubg=nlp["ubg"]
-                )
-                stats = solver.stats()
-                out.ipopt_status.append(str(stats.get("return_status")))
-                out.ipopt_iterations.append(int(stats.get("iter_count", 0)))
-            except RuntimeError as exc:  # IPOPT failure: keep the best so far, record why
-                out.ipopt_status.append(f"error: {exc}")
+        # a trust-region loop of at most ``rounds`` exact re-scorings: a rejected step halves the
+        # contacts' trust radius (and the other step bounds) for the next solve, an accepted one
+        # restores them; two rejections in a row end the refinement
+        shrink, rejected = 1.0, 0
+        while exact - 1 < self.settings.rounds:
+            data = self.round_data(best, shrink)
+            z = self._solve(data, data["z0"], out)
+            for _ in range(self.settings.exchanges):
+                if z is None or not self.exchange_facets(data, z):
+                    break
+                z = self._solve(data, z, out)
+            if z is None:
                 break
-            candidate = np.clip(
-                self._candidate(nlp, np.asarray(sol["x"]).ravel()), ev.lower, ev.upper
-            )
+            candidate = np.clip(self._candidate(data, z), ev.lower, ev.upper)
             trial = ev.evaluate(candidate)
             exact += 1
+            radius_mm = 1000 * self.settings.trust_radius * shrink
             if trial.feasible and trial.quality > best.quality:
                 best_x, best, out.improved = candidate, trial, True
+                out.steps.append(f"accepted ({radius_mm:.3g} mm)")
+                shrink, rejected = 1.0, 0
             else:
-                break
+                out.steps.append(f"rejected ({radius_mm:.3g} mm): " + (_why(trial) or "not better"))
+                shrink, rejected = shrink / 2, rejected + 1
+                if rejected == 2:
+                    break
         out.x, out.result, out.exact_evaluations = best_x, best, exact
         out.wall_time_s = time.perf_counter() - start_time
         return out

@@ -68,6 +68,7 @@ def test_surrogate_tracks_exact_quality(setup):
     for _ in range(200):
         z = nlp["z0"].copy()
         z[:nq] = np.clip(z[:nq] + rng.normal(scale=0.01, size=nq), ev.hand.lower, ev.hand.upper)
+        z = refiner.lift(nlp, z)  # the contacts where these fingertips touch the local surfaces
         x = refiner._candidate(nlp, z)
         r = ev.evaluate(np.clip(x, ev.lower, ev.upper))
         if r.feasible:
