@@ -111,10 +111,19 @@ class OptimizerConfig(_Section):
     poll_contract: float = Field(0.5, gt=0, lt=1)
     refine_starts: int = Field(3, ge=1, description="hybrid: distinct particles refined by IPOPT")
     refine_rounds: int = Field(3, ge=1, description="hybrid: NLP rounds per refinement")
-    refine_facets: int = Field(64, ge=1, description="hybrid: hull facets in the epsilon surrogate")
+    refine_facets: int = Field(32, ge=1, description="hybrid: facet slots of the epsilon surrogate")
     refine_max_iterations: int = Field(80, ge=1, description="hybrid: IPOPT iterations a round")
     refine_trust_radius: float = Field(
         0.004, gt=0, description="hybrid: [m] fingertip move a round"
+    )
+    refine_surface_model: Literal["quadric", "plane"] = Field(
+        "quadric", description="hybrid: local surface model at each contact"
+    )
+    refine_epsilon_model: Literal["facet_planes", "support"] = Field(
+        "facet_planes", description="hybrid: how the surrogate follows epsilon"
+    )
+    refine_hessian: Literal["limited-memory", "exact"] = Field(
+        "limited-memory", description="hybrid: IPOPT's Hessian"
     )
 
 

@@ -306,6 +306,9 @@ def refine_swarm(
             facets=opt.refine_facets,
             max_iterations=opt.refine_max_iterations,
             trust_radius=opt.refine_trust_radius,
+            surface_model=opt.refine_surface_model,
+            epsilon_model=opt.refine_epsilon_model,
+            hessian=opt.refine_hessian,
         ),
     )
     span = ev.upper - ev.lower

@@ -49,10 +49,10 @@ from .evaluation import EvaluationResult, GraspEvaluator
 class RefinementSettings:
     rounds: int = 3
     trust_radius: float = 0.004  # [m]
-    facets: int = 64
+    facets: int = 32  # facet slots of the epsilon surrogate (half filled at the start)
     beta: float = 50.0  # soft-min sharpness, relative: the temperature is epsilon_0 / beta
     max_iterations: int = 80  # IPOPT iterations a round
-    hessian: str = "exact"  # or "limited-memory"
+    hessian: str = "limited-memory"  # or "exact" (5x slower to build and to run, see docs)
     palm_step: float = 0.01  # [m] palm translation bound a round
     rotation_step: float = 0.1  # [rad] palm rotation bound a round
     joint_step: float = 0.3  # [rad] joint move bound a round
@@ -62,10 +62,13 @@ class RefinementSettings:
     surface_model: str = "quadric"  # local model at each contact: "quadric" fit or face "plane"
     fit_radius: float = 0.008  # [m] mesh vertices within this distance shape the quadric
     exchanges: int = 3  # re-solves a round that add the facets binding at the NLP's solution
+    epsilon_model: str = "facet_planes"  # or "support": how the surrogate follows epsilon
 
     def __post_init__(self) -> None:
         if self.surface_model not in ("quadric", "plane"):
             raise UnknownNameError("surface model", self.surface_model, ["plane", "quadric"])
+        if self.epsilon_model not in ("facet_planes", "support"):
+            raise UnknownNameError("epsilon model", self.epsilon_model, ["facet_planes", "support"])
 
 
 @dataclass
@@ -144,6 +147,33 @@ def segment_closest_parameters(p0, p1, q0, q1) -> tuple[float, float]:
     if t_ > 1.0:
         return float(np.clip((b - c) / a, 0.0, 1.0)), 1.0
     return s_, float(t_)
+
+
+def facet_member_sets(W: np.ndarray, hull: ConvexHull, count: int, tol: float = 1e-7) -> list:
+    """The wrench index sets of the ``count`` hull facets closest to the origin.
+
+    qhull's joggled (``QJ``) triangulation splits a facet with more than six coplanar wrenches
+    into many simplices; here each simplex's plane collects every wrench within ``tol`` (relative)
+    of it, equal sets are merged, and sets whose wrenches do not span a 5-dimensional plane are
+    dropped (their least-squares plane would be ill-defined).
+    """
+    offsets = -hull.equations[:, -1]
+    scale = float(np.abs(W).max())
+    sets, seen = [], set()
+    for k in np.argsort(offsets):
+        u, h = hull.equations[k, :6], offsets[k]
+        idx = np.flatnonzero(W @ u >= h - tol * scale)
+        key = tuple(idx)
+        if key in seen:
+            continue
+        seen.add(key)
+        centred = W[idx] - W[idx].mean(axis=0)
+        if len(idx) < 6 or np.linalg.matrix_rank(centred, tol=1e-9 * scale) < 5:
+            continue
+        sets.append(idx)
+        if len(sets) == count:
+            break
+    return sets
 
 
 def _why(result: EvaluationResult) -> str:
@@ -249,7 +279,11 @@ class GraspRefiner:
         pk.add("link_grad", max(S, 1), 3)
         pk.add("pair_s", max(len(pairs), 1), 2)  # closest-point parameters on the two segments
         pk.add("pair_normal", max(len(pairs), 1), 3)  # their unit separation (palm frame)
-        pk.add("U", K, 6)  # hull facet normals, fixed this round
+        planes = s.epsilon_model == "facet_planes"
+        if planes:
+            pk.add("members", K, F * m)  # 1 for the wrenches that span facet k, else 0
+        else:
+            pk.add("U", K, 6)  # hull facet normals, fixed this round
         pk.add("pad", K, 1)  # 0 for a facet, a large value for a padding row (fewer facets)
         pk.add("beta", 2)  # soft-max (support) and soft-min (facets) sharpness
         pk.add("tip_local", F, 3)  # contact point in the tip frame, for the Jacobian blocks
@@ -319,12 +353,24 @@ class GraspRefiner:
                 f = d + mu * (np.cos(angle[j]) * t1 + np.sin(angle[j]) * t2)
                 wrench_rows.append(ca.horzcat(f.T, (ca.cross(points[i], f) / L).T))
         W = ca.vertcat(*wrench_rows)  # (F m, 6)
-        support = P["U"] @ W.T  # (K, F m): u_k . w_v
         beta_max, beta_min = P["beta"][0], P["beta"][1]
-        h = (
-            ca.vertcat(*[ca.logsumexp(beta_max * support[k, :].T) / beta_max for k in range(K)])
-            + P["pad"]
-        )
+        if planes:
+            # distance from the origin to the least-squares hyperplane a . w = 1 through each
+            # facet's wrenches: exact (1 / |a|) while they stay coplanar, and it turns with them
+            ones = ca.DM.ones(F * m, 1)
+            distances = []
+            for k in range(K):
+                Wd = W * ca.repmat(P["members"][k, :].T, 1, 6)
+                M = Wd.T @ W + 1e-12 * ca.DM.eye(6)
+                a = ca.solve(M, Wd.T @ ones)
+                distances.append(1.0 / ca.sqrt(ca.dot(a, a)))
+            h = ca.vertcat(*distances) + P["pad"]
+        else:
+            support = P["U"] @ W.T  # (K, F m): u_k . w_v
+            h = (
+                ca.vertcat(*[ca.logsumexp(beta_max * support[k, :].T) / beta_max for k in range(K)])
+                + P["pad"]
+            )
         eps_s = -ca.logsumexp(-beta_min * h) / beta_min
 
         lam_max, lam_min = [], []
@@ -461,12 +507,23 @@ class GraspRefiner:
         W0 = primitive_wrenches(points0, normals, mu, m, L)
         hull = ConvexHull(W0, qhull_options="QJ")
         first = max(1, K // 2) if s.exchanges else K  # the rest: room for exchanged facets
-        order = np.argsort(-hull.equations[:, -1])[:first]  # offsets closest to 0 first
         eps0 = max(start.epsilon, 1e-9)
-        U = np.zeros((K, 6))
-        U[: len(order)] = hull.equations[order, :6]
         pad = np.full(K, 20.0 * eps0)  # free rows (padding) never count
-        pad[: len(order)] = 0.0
+        direction_values = {}
+        if s.epsilon_model == "facet_planes":
+            sets = facet_member_sets(W0, hull, first)
+            members = np.zeros((K, F * m))
+            for k, idx in enumerate(sets):
+                members[k, idx] = 1.0
+            members[len(sets) :] = members[0] if sets else 1.0  # free rows: finite, padded
+            pad[: len(sets)] = 0.0
+            direction_values["members"] = members
+        else:
+            order = np.argsort(-hull.equations[:, -1])[:first]  # offsets closest to 0 first
+            U = np.zeros((K, 6))
+            U[: len(order)] = hull.equations[order, :6]
+            pad[: len(order)] = 0.0
+            direction_values["U"] = U
 
         R_tips = np.asarray(st["tip_rotations"](start.q)).reshape(3, F, 3)  # [:, i, :] = R_i
         n_P = normals @ start.palm.rotation  # rows: R^T n_i (palm frame)
@@ -481,7 +538,7 @@ class GraspRefiner:
             "link_grad": np.zeros((max(len(st["samples"]), 1), 3)),
             "pair_s": np.zeros((max(len(st["pairs"]), 1), 2)),
             "pair_normal": np.zeros((max(len(st["pairs"]), 1), 3)),
-            "U": U,
+            **direction_values,
             "pad": pad,
             "beta": [4.0 * s.beta / eps0, s.beta / eps0],
             "tip_local": tip_local,
@@ -640,6 +697,17 @@ class GraspRefiner:
         out.ipopt_iterations.append(int(stats.get("iter_count", 0)))
         return np.asarray(sol["x"]).ravel()
 
+    @staticmethod
+    def _plane_distances(W: np.ndarray, members: np.ndarray) -> np.ndarray:
+        """(K,) distances of the least-squares planes a . w = 1 of each member set (inf if none)."""
+        out = np.full(len(members), np.inf)
+        for k, row in enumerate(members):
+            idx = np.flatnonzero(row)
+            if len(idx):
+                a = np.linalg.lstsq(W[idx], np.ones(len(idx)), rcond=None)[0]
+                out[k] = 1.0 / max(np.linalg.norm(a), 1e-300)
+        return out
+
     def exchange_facets(self, data: dict, z: np.ndarray) -> bool:
         """Add the facets that bind at ``z`` to the round's direction set (in place).
 
@@ -661,18 +729,34 @@ class GraspRefiner:
         surrogate = float(st["epsilon_surrogate"](z, data["p"]))
         if surrogate <= eps_model + 0.01 * data["eps0"]:
             return False
-        U, pad = values["U"], values["pad"].reshape(-1)
+        pad = values["pad"].reshape(-1)
         used = pad == 0.0
-        heights = (U @ W.T).max(axis=1)
         changed = False
-        for k in np.argsort(-offsets)[: max(1, len(U) // 8)]:
-            u = hull.equations[k, :6]
-            if -offsets[k] > surrogate or (used.any() and (U[used] @ u).max() > 1 - 1e-9):
-                continue
-            free = np.flatnonzero(~used)
-            slot = free[0] if len(free) else int(np.argmax(np.where(used, heights, -np.inf)))
-            U[slot], pad[slot], used[slot], heights[slot] = u, 0.0, True, -np.inf
-            changed = True
+        if "members" in values:
+            members = values["members"]
+            known = {tuple(np.flatnonzero(row)) for row in members[used]}
+            distances = self._plane_distances(W, members)
+            for idx in facet_member_sets(W, hull, max(1, len(members) // 8)):
+                if tuple(idx) in known:
+                    continue
+                free = np.flatnonzero(~used)
+                slot = free[0] if len(free) else int(np.argmax(np.where(used, distances, -np.inf)))
+                members[slot] = 0.0
+                members[slot, idx] = 1.0
+                pad[slot], used[slot], distances[slot] = 0.0, True, -np.inf
+                known.add(tuple(idx))
+                changed = True
+        else:
+            U = values["U"]
+            heights = (U @ W.T).max(axis=1)
+            for k in np.argsort(-offsets)[: max(1, len(U) // 8)]:
+                u = hull.equations[k, :6]
+                if -offsets[k] > surrogate or (used.any() and (U[used] @ u).max() > 1 - 1e-9):
+                    continue
+                free = np.flatnonzero(~used)
+                slot = free[0] if len(free) else int(np.argmax(np.where(used, heights, -np.inf)))
+                U[slot], pad[slot], used[slot], heights[slot] = u, 0.0, True, -np.inf
+                changed = True
         if changed:
             values["pad"] = pad
             data["p"] = st["packer"].pack(values)

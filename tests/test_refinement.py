@@ -51,7 +51,7 @@ def test_surrogate_gradient_matches_finite_differences(setup):
     grad = ca.Function("grad", [nlp["z"]], [ca.gradient(f(nlp["z"]), nlp["z"])])
     z0 = nlp["z0"]
     g = np.asarray(grad(z0)).ravel()
-    h = 1e-7
+    h = 1e-5  # the facet planes' 6 x 6 solves make the surrogate noisy at 1e-12 (relative 3e-10)
     fd = np.array(
         [(float(f(z0 + h * e)) - float(f(z0 - h * e))) / (2 * h) for e in np.eye(len(z0))]
     )
@@ -89,3 +89,114 @@ def test_ipopt_failure_keeps_the_input(setup, monkeypatch):
     out = GraspRefiner(ev, RefinementSettings(rounds=2)).refine(seed.x)
     assert not out.improved and out.result.quality == seed.result.quality
     assert out.ipopt_status[0].startswith("error: simulated IPOPT failure")
+
+
+# ---------------------------------------------------------------- a case with a known optimum
+# Three planar fingers (a yaw joint about the palm's z axis and a radial slide each, the palm at
+# the centre of a drum) grasp the drum's side at mid-height. With the palm fixed the contacts
+# stay on the circle z = 0 and their normals are horizontal, so the linearised cones are the
+# same for every contact (their first edge is vertical) and epsilon depends on the three angles
+# only; by symmetry its maximum is at equal spacing (120 degrees), a kink: epsilon falls by about
+# 1 % for a 1-degree move of any one contact (checked below on the mesh itself; a grid search over
+# the two free angles on the exact circle finds no better spacing).
+
+PLANAR3_FINGER = """
+<joint name="f{i}_yaw" type="revolute"><parent link="palm"/><child link="f{i}_l1"/>
+<axis xyz="0 0 1"/><origin rpy="0 0 {yaw!r}"/>
+<limit lower="-1.2" upper="1.2" effort="1" velocity="1"/></joint>
+<link name="f{i}_l1"/>
+<joint name="f{i}_radial" type="prismatic"><parent link="f{i}_l1"/><child link="f{i}_tip"/>
+<axis xyz="1 0 0"/><limit lower="0.02" upper="0.08" effort="1" velocity="1"/></joint>
+<link name="f{i}_tip"/>"""
+
+
+@pytest.fixture(scope="module")
+def drum_grasp(tmp_path_factory):
+    import trimesh
+
+    from pinograsp.hands import load_hand
+
+    d = tmp_path_factory.mktemp("drum")
+    fingers = "".join(PLANAR3_FINGER.format(i=i, yaw=2 * np.pi * i / 3) for i in range(3))
+    (d / "planar3.urdf").write_text(f'<robot name="planar3"><link name="palm"/>{fingers}</robot>')
+    (d / "planar3.yaml").write_text(
+        "name: planar3\nurdf: planar3.urdf\nfingertip_radius: 0.008\nfingers:\n"
+        + "".join(f"  - {{name: f{i}, tip_frame: f{i}_tip}}\n" for i in range(3))
+        + "collision: {capsules: []}\n"
+    )
+    radius, height = 0.04, 0.06
+    z = np.linspace(-height / 2, height / 2, 31)  # rings every 2 mm for the quadric fits
+    profile = np.vstack(
+        [[0, -height / 2], np.column_stack([np.full_like(z, radius), z]), [0, height / 2]]
+    )
+    trimesh.creation.revolve(profile, sections=720).export(d / "drum.stl")
+    hand = load_hand(d / "planar3.yaml")
+    obj = load_object(d / "drum.stl")
+    ev = GraspEvaluator(
+        hand, obj, make_chart("direction", obj), Objective("weighted", isotropy_weight=0.0)
+    )
+
+    def grasp_at(degrees):
+        from pinograsp.spatial import PalmPose
+
+        th = np.radians(degrees)
+        surface, _ = obj.closest_points(
+            2 * radius * np.column_stack([np.cos(th), np.sin(th), 0 * th])
+        )
+        coords = ev.chart.inverse(surface.points, surface.faces)
+        return ev.encode(coords, PalmPose(np.zeros(3), np.eye(3)))
+
+    yield ev, grasp_at
+    ev.close()
+
+
+def _angles(result) -> np.ndarray:
+    p = np.array([c.point for c in result.contacts])
+    return np.degrees(np.arctan2(p[:, 1], p[:, 0])) % 360
+
+
+def test_refinement_reaches_the_symmetric_optimum(drum_grasp):
+    ev, grasp_at = drum_grasp
+    optimum = ev.evaluate(grasp_at([0.0, 120.0, 240.0]))
+    for move in ([1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]):  # the optimum is a kink on the mesh too
+        assert ev.evaluate(grasp_at(np.array([0.0, 120.0, 240.0]) + move)).epsilon < (
+            0.995 * optimum.epsilon
+        )
+    start = ev.evaluate(grasp_at([0.0, 100.0, 230.0]))
+    assert start.feasible and start.epsilon < 0.85 * optimum.epsilon
+    settings = RefinementSettings(rounds=12, palm_step=0.0, rotation_step=0.0)
+    out = GraspRefiner(ev, settings).refine(grasp_at([0.0, 100.0, 230.0]))
+    assert out.result.feasible
+    assert out.result.epsilon >= 0.995 * optimum.epsilon, (out.result.epsilon, out.steps)
+    spacing = np.diff(np.sort(_angles(out.result)), append=np.sort(_angles(out.result))[0] + 360)
+    np.testing.assert_allclose(spacing, 120.0, atol=1.0)
+
+
+def test_facet_planes_merge_the_joggled_pieces_of_a_symmetric_hull():
+    from scipy.spatial import ConvexHull
+
+    from pinograsp.contact import primitive_wrenches
+    from pinograsp.quality import epsilon_of_wrenches
+    from pinograsp.refinement import facet_member_sets
+
+    th = np.radians([0.0, 120.0, 240.0])  # a degenerate (symmetric, planar) wrench set
+    n = np.column_stack([np.cos(th), np.sin(th), np.zeros(3)])
+    W = primitive_wrenches(0.04 * n, n, 0.4, 8, 0.04)
+    hull = ConvexHull(W, qhull_options="QJ")
+    sets = facet_member_sets(W, hull, 10_000)
+    assert len(sets) < len(hull.equations)  # qhull's simplices of one facet are merged
+    distances = []
+    for idx in sets:
+        a = np.linalg.lstsq(W[idx], np.ones(len(idx)), rcond=None)[0]
+        assert np.abs(W[idx] @ a - 1).max() < 1e-9  # the members are coplanar
+        assert (W @ a).max() < 1 + 1e-9  # and the plane supports the hull
+        distances.append(1 / np.linalg.norm(a))
+    assert min(distances) == pytest.approx(epsilon_of_wrenches(W), rel=1e-9)
+
+
+def test_epsilon_surrogate_equals_epsilon_at_the_start(setup):
+    _, seed, refiner = setup
+    nlp = refiner.build(seed.result)
+    value = float(nlp["epsilon_surrogate"](nlp["z0"]))
+    assert value == pytest.approx(seed.result.epsilon, rel=5e-3)  # the soft-min's bias only
+    assert value <= seed.result.epsilon * (1 + 1e-9)
