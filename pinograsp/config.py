@@ -112,7 +112,7 @@ class OptimizerConfig(_Section):
     refine_starts: int = Field(3, ge=1, description="hybrid: distinct particles refined by IPOPT")
     refine_rounds: int = Field(3, ge=1, description="hybrid: NLP rounds per refinement")
     refine_facets: int = Field(32, ge=1, description="hybrid: facet slots of the epsilon surrogate")
-    refine_max_iterations: int = Field(80, ge=1, description="hybrid: IPOPT iterations a round")
+    refine_max_iterations: int = Field(40, ge=1, description="hybrid: IPOPT iterations a solve")
     refine_trust_radius: float = Field(
         0.004, gt=0, description="hybrid: [m] fingertip move a round"
     )

@@ -51,7 +51,7 @@ class RefinementSettings:
     trust_radius: float = 0.004  # [m]
     facets: int = 32  # facet slots of the epsilon surrogate (half filled at the start)
     beta: float = 50.0  # soft-min sharpness, relative: the temperature is epsilon_0 / beta
-    max_iterations: int = 80  # IPOPT iterations a round
+    max_iterations: int = 40  # IPOPT iterations a solve
     hessian: str = "limited-memory"  # or "exact" (5x slower to build and to run, see docs)
     palm_step: float = 0.01  # [m] palm translation bound a round
     rotation_step: float = 0.1  # [rad] palm rotation bound a round
@@ -61,7 +61,10 @@ class RefinementSettings:
     link_samples: int = 5  # points along each capsule axis kept out of the object
     surface_model: str = "quadric"  # local model at each contact: "quadric" fit or face "plane"
     fit_radius: float = 0.008  # [m] mesh vertices within this distance shape the quadric
-    exchanges: int = 3  # re-solves a round that add the facets binding at the NLP's solution
+    exchanges: int = 1  # re-solves a round that add the facets binding at the NLP's solution
+    exchange_gap: float = (
+        0.05  # ... when the surrogate exceeds the model's epsilon by this (x eps0)
+    )
     epsilon_model: str = "facet_planes"  # or "support": how the surrogate follows epsilon
 
     def __post_init__(self) -> None:
@@ -727,7 +730,7 @@ class GraspRefiner:
         offsets = hull.equations[:, -1]
         eps_model = max(0.0, -float(offsets.max()))
         surrogate = float(st["epsilon_surrogate"](z, data["p"]))
-        if surrogate <= eps_model + 0.01 * data["eps0"]:
+        if surrogate <= eps_model + self.settings.exchange_gap * data["eps0"]:
             return False
         pad = values["pad"].reshape(-1)
         used = pad == 0.0
