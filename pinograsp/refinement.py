@@ -1,32 +1,42 @@
 """Local refinement of a grasp with CasADi + IPOPT (in place of the paper's pattern search).
 
-One refinement *round* builds a smooth NLP around the current grasp and solves it with IPOPT
-(MUMPS); the result is re-projected onto the mesh, turned back into a candidate vector through the
-chart's inverse, and re-scored by the exact evaluator. A round's result is accepted only if it is
-feasible and better than the best so far, so the refinement never returns a worse grasp.
+A refinement is a trust-region loop: an NLP around the current grasp is solved with IPOPT
+(MUMPS); its fingertips are projected onto the mesh, turned back into a candidate vector through
+the chart's inverse, and re-scored by the exact evaluator. A step is accepted only if the exact
+grasp is feasible and better; a rejected step halves the trust radius and the other step bounds
+for the next solve, and two rejections in a row end the refinement. So the refinement never
+returns a worse grasp. ``rounds`` bounds the exact re-scorings (the hybrid counts them against its
+budget).
 
-The NLP of a round (all in the object frame):
+The NLP (all in the object frame; docs/refinement.md has the derivations and the evidence):
 
-- variables: the joint coordinates q (within limits), the palm position t and a rotation vector
-  delta applied on top of the current palm rotation R0 (R = R0 exp([delta]x));
-- fingertip centres c_i(q, t, delta) from the CasADi kinematics of the hand;
-- local surface model: the plane of the face each contact lies on, n_i . (c_i - a_i) = r (the
-  fingertip sphere touches the plane), and a trust region: the tangential move of each fingertip
-  centre stays within ``trust_radius`` of where it started (where the plane model holds);
-- the objective: a smooth surrogate of Q (same kind, same weights). epsilon is replaced by a
-  soft-min (temperature ``1 / beta``) of the distances from the origin to the ``facets`` facets of
-  the current wrench hull closest to it, each replaced by the support value
-  h(u_k) = max_v u_k . w_v(z) of the moving wrenches along the facet's (fixed) normal u_k, a
-  soft-max. Since epsilon = min over unit u of h(u) (attained at the closest facet's normal), this
-  surrogate equals epsilon at the start, bounds it from above nearby, and has the right first
-  derivative there (Danskin);
-  1 / n_c(H) = sigma_min / sigma_max is computed from the per-finger 3 x 3 blocks of the
-  contact-point Jacobians: each block's extreme eigenvalues of its Gram matrix in closed form
-  (Smith 1961), a soft-max of the largest and a soft-min of the smallest across fingers (exact up
-  to the soft-extremum bias, smooth wherever the extreme eigenvalues are simple).
+- variables: the joint coordinates q (within limits, ``limit_margin`` inside them), the palm
+  position t and a rotation vector delta on top of the start's palm rotation R0, and two
+  coordinates (u_i, v_i) per contact in its tangent plane;
+- local surface model at each contact: the height h(u, v) = a u^2 + b u v + c v^2 along the face
+  normal of a least-squares quadric fitted to the mesh vertices around it (``surface_model =
+  "quadric"``; zero curvature gives the face plane, ``"plane"``); the contact point s_i(u, v)
+  and its normal n_i(u, v) follow from it, the fingertip sphere touches it (c_i(q, t, delta) =
+  s_i + r n_i), and the trust region u^2 + v^2 <= ``trust_radius``^2 keeps the contact where the
+  fit holds;
+- links out of the object: points along every capsule axis keep their (linearised, exact) signed
+  distance at least the capsule radius; fingers apart: the closest points of every pair of
+  segments (capsules, fingertip spheres) of different fingers keep their linearised separation;
+- the objective: a smooth surrogate of Q (same kind, same weights). The friction pyramids turn
+  with the normals n_i. epsilon -> a soft-min of the distances from the origin to the
+  least-squares hyperplanes a_k . w = 1 through the wrenches that span each of the hull's closest
+  facets (``epsilon_model = "facet_planes"``): exact (1 / |a_k|) while those wrenches stay
+  coplanar, and the plane turns with them; qhull's joggled simplices of one facet are merged
+  first. When the NLP's solution moves far enough that another facet of the hull of its own
+  wrenches binds, that facet joins the set and the NLP is solved again (``exchanges``). The older
+  ``"support"`` model (support values along the facets' fixed normals) is kept for comparison:
+  it cannot follow a turning facet and fails the known-optimum test (docs/refinement.md).
+  1 / n_c(H) = sigma_min / sigma_max from the per-finger blocks of the contact-point Jacobians:
+  each block's extreme Gram eigenvalues in closed form (Smith 1961 for 3 x 3), a soft-max of the
+  largest and a soft-min of the smallest across fingers.
 
-Links are kept out of the object by the exact check after each round (a candidate that
-penetrates is rejected), not inside the NLP.
+The NLP's structure is built once per refiner with everything a round changes as CasADi
+parameters, so a round costs one IPOPT solve, not a rebuild.
 """
 
 from __future__ import annotations
@@ -277,7 +287,7 @@ class GraspRefiner:
         pk.add("R0", 3, 3)
         pk.add("anchor", F, 3)  # the start's contact points
         pk.add("frame", F, 9)  # rows t1, t2, n0 (n0: the contact face's outward normal)
-        pk.add("curvature", F, 3)  # h(u, v) = a u^2 + b u v + c v^2 along -... see module doc
+        pk.add("curvature", F, 3)  # (a, b, c): h(u, v) = a u^2 + b u v + c v^2 along n0
         pk.add("pyramid_t1", F, 3)  # the friction pyramid's first tangent at the start
         pk.add("link_grad", max(S, 1), 3)
         pk.add("pair_s", max(len(pairs), 1), 2)  # closest-point parameters on the two segments
