@@ -5,6 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from _drum_case import build_drum_case, contact_spacing
 from scipy.stats import spearmanr
 
 from pinograsp.charts import make_chart
@@ -108,67 +109,15 @@ def test_ipopt_failure_keeps_the_input(setup, monkeypatch):
 
 
 # ---------------------------------------------------------------- a case with a known optimum
-# Three planar fingers (a yaw joint about the palm's z axis and a radial slide each, the palm at
-# the centre of a drum) grasp the drum's side at mid-height. With the palm fixed the contacts
-# stay on the circle z = 0 and their normals are horizontal, so the linearised cones are the
-# same for every contact (their first edge is vertical) and epsilon depends on the three angles
-# only; by symmetry its maximum is at equal spacing (120 degrees), a kink: epsilon falls by about
-# 1 % for a 1-degree move of any one contact (checked below on the mesh itself; a grid search over
-# the two free angles on the exact circle finds no better spacing).
-
-PLANAR3_FINGER = """
-<joint name="f{i}_yaw" type="revolute"><parent link="palm"/><child link="f{i}_l1"/>
-<axis xyz="0 0 1"/><origin rpy="0 0 {yaw!r}"/>
-<limit lower="-1.2" upper="1.2" effort="1" velocity="1"/></joint>
-<link name="f{i}_l1"/>
-<joint name="f{i}_radial" type="prismatic"><parent link="f{i}_l1"/><child link="f{i}_tip"/>
-<axis xyz="1 0 0"/><limit lower="0.02" upper="0.08" effort="1" velocity="1"/></joint>
-<link name="f{i}_tip"/>"""
-
-
 @pytest.fixture(scope="module")
 def drum_grasp(tmp_path_factory):
-    import trimesh
-
-    from pinograsp.hands import load_hand
-
-    d = tmp_path_factory.mktemp("drum")
-    fingers = "".join(PLANAR3_FINGER.format(i=i, yaw=2 * np.pi * i / 3) for i in range(3))
-    (d / "planar3.urdf").write_text(f'<robot name="planar3"><link name="palm"/>{fingers}</robot>')
-    (d / "planar3.yaml").write_text(
-        "name: planar3\nurdf: planar3.urdf\nfingertip_radius: 0.008\nfingers:\n"
-        + "".join(f"  - {{name: f{i}, tip_frame: f{i}_tip}}\n" for i in range(3))
-        + "collision: {capsules: []}\n"
-    )
-    radius, height = 0.04, 0.06
-    z = np.linspace(-height / 2, height / 2, 31)  # rings every 2 mm for the quadric fits
-    profile = np.vstack(
-        [[0, -height / 2], np.column_stack([np.full_like(z, radius), z]), [0, height / 2]]
-    )
-    trimesh.creation.revolve(profile, sections=720).export(d / "drum.stl")
-    hand = load_hand(d / "planar3.yaml")
-    obj = load_object(d / "drum.stl")
-    ev = GraspEvaluator(
-        hand, obj, make_chart("direction", obj), Objective("weighted", isotropy_weight=0.0)
-    )
-
-    def grasp_at(degrees):
-        from pinograsp.spatial import PalmPose
-
-        th = np.radians(degrees)
-        surface, _ = obj.closest_points(
-            2 * radius * np.column_stack([np.cos(th), np.sin(th), 0 * th])
-        )
-        coords = ev.chart.inverse(surface.points, surface.faces)
-        return ev.encode(coords, PalmPose(np.zeros(3), np.eye(3)))
-
+    """Three planar fingers on a drum's side (tests/_drum_case.py): epsilon is largest at equal
+    spacing, a kink; it falls by about 1 % for a 1-degree move of any one contact (checked in the
+    test on the mesh itself; a grid search over the two free angles on the exact circle finds no
+    better spacing)."""
+    ev, grasp_at = build_drum_case(tmp_path_factory.mktemp("drum"))
     yield ev, grasp_at
     ev.close()
-
-
-def _angles(result) -> np.ndarray:
-    p = np.array([c.point for c in result.contacts])
-    return np.degrees(np.arctan2(p[:, 1], p[:, 0])) % 360
 
 
 def test_refinement_reaches_the_symmetric_optimum(drum_grasp):
@@ -184,8 +133,7 @@ def test_refinement_reaches_the_symmetric_optimum(drum_grasp):
     out = GraspRefiner(ev, settings).refine(grasp_at([0.0, 100.0, 230.0]))
     assert out.result.feasible
     assert out.result.epsilon >= 0.995 * optimum.epsilon, (out.result.epsilon, out.steps)
-    spacing = np.diff(np.sort(_angles(out.result)), append=np.sort(_angles(out.result))[0] + 360)
-    np.testing.assert_allclose(spacing, 120.0, atol=1.0)
+    np.testing.assert_allclose(contact_spacing(out.result), 120.0, atol=1.0)
 
 
 def test_facet_planes_merge_the_joggled_pieces_of_a_symmetric_hull():
