@@ -112,4 +112,11 @@ def show_grasp(hand, obj, result, viewer=None, open: bool = False, mu: float = 0
             mg.LineBasicMaterial(color=0xCC0000),
         )
     )
+    reach = 3.0 * float(np.linalg.norm(obj.vertices, axis=1).max()) + 0.1
+    # the camera looks at the object's COM from a few object sizes away (meshcat's camera node is
+    # y-up: its position is (x, z, -y) of the scene)
+    view.viewer["/Cameras/default"].set_transform(np.eye(4))
+    view.viewer["/Cameras/default/rotated/<object>"].set_property(
+        "position", (reach * np.array([0.6, 0.5, 0.6])).tolist()
+    )
     return view
