@@ -97,7 +97,11 @@ class SeedGraspConfig(_Section):
 
 
 class OptimizerConfig(_Section):
-    method: Literal["pso", "pswarm", "hybrid"] = "pso"
+    method: Literal["pso", "pswarm", "hybrid", "pswarm_hybrid"] = Field(
+        "pso",
+        description="pso; pswarm (PSO + poll step); hybrid (PSO, then IPOPT from the best "
+        "distinct particles); pswarm_hybrid (PSwarm, then IPOPT)",
+    )
     max_evaluations: int = Field(10_000, ge=1)
     swarm_size: int = Field(42, ge=2)
     c1: float = 0.5

@@ -195,7 +195,8 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
     }
     opt = config.optimizer
     # the hybrid keeps part of the budget for the refinements' exact evaluations
-    reserve = opt.refine_starts * (opt.refine_rounds + 1) if opt.method == "hybrid" else 0
+    refined = opt.method in ("hybrid", "pswarm_hybrid")
+    reserve = opt.refine_starts * (opt.refine_rounds + 1) if refined else 0
     if reserve and opt.max_evaluations - reserve < opt.swarm_size:
         ev.close()
         raise ConfigError(
@@ -252,7 +253,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
 
         pattern = (
             PatternSearchSettings(opt.poll_alpha_start, opt.poll_expand, opt.poll_contract)
-            if opt.method == "pswarm"
+            if opt.method in ("pswarm", "pswarm_hybrid")
             else None
         )
         if reserve:
@@ -268,7 +269,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             on_iteration=checkpoint,
             pattern_search=pattern,
         )
-        if opt.method == "hybrid" and result.status == "completed":
+        if refined and result.status == "completed":
             result = refine_swarm(ev, result, opt, start)
         final = ev.evaluate(result.x)
         if final.quality < seed.result.quality:  # cannot happen with an elitist swarm
@@ -350,7 +351,7 @@ def refine_swarm(
         wall_time_s=result.wall_time_s + sum(r["wall_time_s"] for r in records),
         status=result.status,
         history=history,
-        method="hybrid",
+        method=opt.method,
         info=info,
     )
 

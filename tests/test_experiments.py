@@ -252,8 +252,9 @@ def test_hands_and_objects_commands(capsys):
     assert "parallelepiped   1880 triangles" in out and "duck" in out
 
 
-def test_hybrid_run_refines_within_the_budget(tmp_path):
-    out = tmp_path / "hybrid"
+@pytest.mark.parametrize("method", ["hybrid", "pswarm_hybrid"])
+def test_hybrid_run_refines_within_the_budget(tmp_path, method):
+    out = tmp_path / method
     code = main(
         [
             "run",
@@ -261,7 +262,7 @@ def test_hybrid_run_refines_within_the_budget(tmp_path):
             "--out",
             str(out),
             "--set",
-            "optimizer.method=hybrid",
+            f"optimizer.method={method}",
             "--set",
             "optimizer.max_evaluations=300",
             "--set",
@@ -275,8 +276,9 @@ def test_hybrid_run_refines_within_the_budget(tmp_path):
     assert code == 0
     r = json.loads((out / "result.json").read_text())
     info = r["optimizer_info"]
-    assert r["method"] == "hybrid" and r["evaluations"] <= 300
+    assert r["method"] == method and r["evaluations"] <= 300
     assert info["pso_evaluations"] == 300 - 1 * (3 + 1)
+    assert ("polls" in info) == (method == "pswarm_hybrid")  # the global stage's own record
     assert len(info["refinements"]) == 1
     ref = info["refinements"][0]
     assert ref["ipopt_status"] and ref["final_quality"] >= ref["start_quality"]
