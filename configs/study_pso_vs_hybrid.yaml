@@ -1,5 +1,6 @@
-# PSO-only against the paper's PSwarm and against the hybrid (PSO, then IPOPT from the best
-# distinct particles), at equal exact-evaluation budgets, on both built-in objects with the DLR hand.
+# PSO-only against the paper's PSwarm and against the hybrids (PSO or PSwarm, then IPOPT from the
+# best distinct particles), at equal exact-evaluation budgets, on both built-in objects with the
+# DLR hand.
 #   pinograsp study configs/study_pso_vs_hybrid.yaml --out runs/study_pso_vs_hybrid
 # Results: docs/study_pso_vs_hybrid.md.
 name: study_pso_vs_hybrid
@@ -11,7 +12,7 @@ base:
   optimizer: {max_evaluations: 10000, swarm_size: 42}
   output: {figures: false}
   threads: 1
-methods: [pso, pswarm, hybrid]
+methods: [pso, pswarm, hybrid, pswarm_hybrid]
 objects: [parallelepiped, duck]
 hands: [dlr_hit2]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]

@@ -337,6 +337,7 @@ def refine_swarm(
                 "improved": out.improved,
                 "ipopt_status": out.ipopt_status,
                 "ipopt_iterations": out.ipopt_iterations,
+                "steps": out.steps,
                 "wall_time_s": out.wall_time_s,
             }
         )
