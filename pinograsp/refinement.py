@@ -602,25 +602,17 @@ class GraspRefiner:
                 ubg.append(np.inf)
             values["pair_s"], values["pair_normal"] = pair_s, pair_n
         trust = np.full(2 * F, s.trust_radius)
+        # joints: within the limits less the margin, even where the start is closer to a limit
+        # (IPOPT moves such a start inside), and within a step of the start
+        margin = np.minimum(s.limit_margin, (hand.upper - hand.lower) / 4)
+        q_lo = np.maximum(hand.lower + margin, start.q - s.joint_step)
+        q_hi = np.minimum(hand.upper - margin, start.q + s.joint_step)
+        q_lo = np.minimum(q_lo, q_hi)
         lbx = np.concatenate(
-            [
-                np.maximum(
-                    np.minimum(hand.lower + s.limit_margin, start.q), start.q - s.joint_step
-                ),
-                start.palm.position - s.palm_step,
-                np.full(3, -s.rotation_step),
-                -trust,
-            ]
+            [q_lo, start.palm.position - s.palm_step, np.full(3, -s.rotation_step), -trust]
         )
         ubx = np.concatenate(
-            [
-                np.minimum(
-                    np.maximum(hand.upper - s.limit_margin, start.q), start.q + s.joint_step
-                ),
-                start.palm.position + s.palm_step,
-                np.full(3, s.rotation_step),
-                trust,
-            ]
+            [q_hi, start.palm.position + s.palm_step, np.full(3, s.rotation_step), trust]
         )
         return {
             "p": pk.pack(values),
