@@ -667,6 +667,35 @@ class GraspRefiner:
             z[nq + 6 :] = np.einsum("fkj,fj->fk", frames[:, :2, :], offset).ravel()
         return z
 
+    def tracking(
+        self, start: EvaluationResult, samples: int = 200, scale: float = 0.01, seed: int = 0
+    ) -> tuple[float, int]:
+        """How well the surrogate ranks grasps around ``start`` as the exact Q does.
+
+        ``samples`` random joint perturbations (normal, ``scale`` [rad]) of the start, each
+        mapped through the refinement's own re-projection and scored exactly; returns Spearman's
+        rank correlation between surrogate and exact Q over the feasible ones, and their number.
+        """
+        from scipy.stats import spearmanr
+
+        ev, nq = self.evaluator, self.hand.nq
+        nlp = self.build(start)
+        rng = np.random.default_rng(seed)
+        surrogate, exact = [], []
+        for _ in range(samples):
+            z = nlp["z0"].copy()
+            z[:nq] = np.clip(
+                z[:nq] + rng.normal(scale=scale, size=nq), self.hand.lower, self.hand.upper
+            )
+            z = self.lift(nlp, z)  # the contacts where these fingertips touch the local surfaces
+            result = ev.evaluate(np.clip(self._candidate(nlp, z), ev.lower, ev.upper))
+            if result.feasible:
+                surrogate.append(float(nlp["surrogate"](z)))
+                exact.append(result.quality)
+        if len(exact) < 3:
+            return float("nan"), len(exact)
+        return float(spearmanr(surrogate, exact).statistic), len(exact)
+
     def _candidate(self, nlp: dict, z: np.ndarray) -> np.ndarray:
         """NLP solution -> candidate vector of the exact evaluator (contacts re-projected)."""
         from .spatial import PalmPose

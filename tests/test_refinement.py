@@ -6,7 +6,6 @@ import casadi as ca
 import numpy as np
 import pytest
 from _drum_case import build_drum_case, contact_spacing
-from scipy.stats import spearmanr
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
@@ -59,29 +58,11 @@ def test_surrogate_gradient_matches_finite_differences(setup):
     np.testing.assert_allclose(g, fd, rtol=1e-4, atol=1e-6 * np.abs(g).max())
 
 
-def _rank_correlation(ev, seed, refiner, n=200):
-    """Spearman's rho of surrogate and exact Q over random joint perturbations of a grasp."""
-    nlp = refiner.build(seed.result)
-    rng = np.random.default_rng(0)
-    nq = ev.hand.nq
-    sur, exact = [], []
-    for _ in range(n):
-        z = nlp["z0"].copy()
-        z[:nq] = np.clip(z[:nq] + rng.normal(scale=0.01, size=nq), ev.hand.lower, ev.hand.upper)
-        z = refiner.lift(nlp, z)  # the contacts where these fingertips touch the local surfaces
-        x = refiner._candidate(nlp, z)
-        r = ev.evaluate(np.clip(x, ev.lower, ev.upper))
-        if r.feasible:
-            sur.append(float(nlp["surrogate"](z)))
-            exact.append(r.quality)
-    assert len(sur) >= 30
-    return spearmanr(sur, exact).statistic
-
-
 def test_surrogate_tracks_exact_quality(setup):
     """Around a grasp, the surrogate and the exact Q rank perturbed feasible grasps alike."""
-    ev, seed, refiner = setup
-    rho = _rank_correlation(ev, seed, refiner)
+    _, seed, refiner = setup
+    rho, feasible = refiner.tracking(seed.result, samples=200)
+    assert feasible >= 30
     assert rho > 0.8, rho  # 0.89 (0.77 with the first formulation's settings)
 
 
@@ -89,10 +70,9 @@ def test_curved_model_tracks_quality_on_the_duck(dlr):
     obj = load_object("duck")
     with GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted")) as ev:
         seed = find_seed_grasp(ev, np.random.default_rng(5), max_poses=600)
-        curved = _rank_correlation(ev, seed, GraspRefiner(ev), n=150)
-        flat = _rank_correlation(
-            ev, seed, GraspRefiner(ev, RefinementSettings(surface_model="plane")), n=150
-        )
+        curved, _ = GraspRefiner(ev).tracking(seed.result, samples=150)
+        plane = RefinementSettings(surface_model="plane")
+        flat, _ = GraspRefiner(ev, plane).tracking(seed.result, samples=150)
     assert curved > 0.5 and curved > flat + 0.1, (curved, flat)  # 0.59 against 0.33 here
 
 

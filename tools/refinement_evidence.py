@@ -14,7 +14,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from scipy.stats import spearmanr
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
@@ -40,23 +39,6 @@ VARIANTS = {
 }
 
 
-def rank_correlation(ev, seed, refiner, n: int = 300) -> float:
-    """Spearman's rho of surrogate and exact Q over n joint perturbations (0.01 rad) of a grasp."""
-    nlp = refiner.build(seed.result)
-    rng = np.random.default_rng(0)
-    nq = ev.hand.nq
-    sur, exact = [], []
-    for _ in range(n):
-        z = nlp["z0"].copy()
-        z[:nq] = np.clip(z[:nq] + rng.normal(scale=0.01, size=nq), ev.hand.lower, ev.hand.upper)
-        z = refiner.lift(nlp, z)
-        r = ev.evaluate(np.clip(refiner._candidate(nlp, z), ev.lower, ev.upper))
-        if r.feasible:
-            sur.append(float(nlp["surrogate"](z)))
-            exact.append(r.quality)
-    return float(spearmanr(sur, exact).statistic)
-
-
 def main() -> None:
     hand = load_hand("dlr_hit2")
     print("Spearman's rho, surrogate against exact Q (300 joint perturbations of a seed grasp)")
@@ -66,7 +48,7 @@ def main() -> None:
         with GraspEvaluator(hand, obj, make_chart("direction", obj), Objective("weighted")) as ev:
             seed = find_seed_grasp(ev, np.random.default_rng(seed_number), max_poses=600)
             rhos = [
-                rank_correlation(ev, seed, GraspRefiner(ev, RefinementSettings(**kw)))
+                GraspRefiner(ev, RefinementSettings(**kw)).tracking(seed.result, samples=300)[0]
                 for kw in VARIANTS.values()
             ]
         print(f"| {name} (seed {seed_number}) | " + " | ".join(f"{r:.2f}" for r in rhos) + " |")
