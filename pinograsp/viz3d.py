@@ -83,10 +83,10 @@ def show_grasp(hand, obj, result, viewer=None, open: bool = False, mu: float = 0
     Raises:
         PinograspError: meshcat is not installed.
     """
+    MeshcatVisualizer = _require_meshcat()  # first: a clear error without meshcat
     import meshcat.geometry as mg
     import meshcat.transformations as mt
 
-    MeshcatVisualizer = _require_meshcat()
     geometry = hand_geometry_model(hand)
     view = MeshcatVisualizer(hand.model, geometry, geometry)
     view.initViewer(viewer=viewer, open=open)

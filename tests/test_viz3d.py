@@ -61,11 +61,11 @@ def test_show_grasp_draws_a_scene(grasp):
     assert len(viewer.static_html()) > empty + 50_000  # the mesh, the hand and the contacts
 
 
-def test_without_meshcat_the_error_says_what_to_install(monkeypatch):
+def test_without_meshcat_the_error_says_what_to_install(grasp, monkeypatch):
     import builtins
 
     from pinograsp.errors import PinograspError
-    from pinograsp.viz3d import _require_meshcat
+    from pinograsp.viz3d import _require_meshcat, show_grasp
 
     real_import = builtins.__import__
 
@@ -77,3 +77,6 @@ def test_without_meshcat_the_error_says_what_to_install(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", no_meshcat)
     with pytest.raises(PinograspError, match=r"pip install 'pinograsp\[viz\]'"):
         _require_meshcat()
+    hand, obj, result = grasp
+    with pytest.raises(PinograspError, match="needs meshcat"):  # what the notebook cell prints
+        show_grasp(hand, obj, result)
