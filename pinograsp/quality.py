@@ -236,3 +236,30 @@ class Objective:
         if self.kind == "paper_rescaled":
             return 1000.0 * np.asarray(rho) - inv
         return self.rho_weight * np.asarray(rho) + self.isotropy_weight * inv
+
+
+def facet_member_sets(W: np.ndarray, hull, count: int, tol: float = 1e-7) -> list:
+    """The wrench index sets of the ``count`` hull facets closest to the origin.
+
+    qhull's joggled (``QJ``) triangulation splits a facet with more than six coplanar wrenches
+    into many simplices; here each simplex's plane collects every wrench within ``tol`` (relative)
+    of it, equal sets are merged, and sets whose wrenches do not span a 5-dimensional plane are
+    dropped (their least-squares plane would be ill-defined).
+    """
+    offsets = -hull.equations[:, -1]
+    scale = float(np.abs(W).max())
+    sets, seen = [], set()
+    for k in np.argsort(offsets):
+        u, h = hull.equations[k, :6], offsets[k]
+        idx = np.flatnonzero(W @ u >= h - tol * scale)
+        key = tuple(idx)
+        if key in seen:
+            continue
+        seen.add(key)
+        centred = W[idx] - W[idx].mean(axis=0)
+        if len(idx) < 6 or np.linalg.matrix_rank(centred, tol=1e-9 * scale) < 5:
+            continue
+        sets.append(idx)
+        if len(sets) == count:
+            break
+    return sets

@@ -53,6 +53,9 @@ from .casadi_kinematics import CasadiKinematics
 from .contact import friction_pyramid, primitive_wrenches
 from .errors import UnknownNameError
 from .evaluation import EvaluationResult, GraspEvaluator
+from .quality import facet_member_sets
+from .spatial import PalmPose, segment_closest_parameters
+from .symbolic import ParameterPacker, gram_extremes, rotation_exp
 
 
 @dataclass(frozen=True)
@@ -98,132 +101,9 @@ class RefinementResult:
     wall_time_s: float = 0.0
 
 
-def _skew(v):
-    return ca.vertcat(
-        ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0)
-    )
-
-
-def _rotation(delta):
-    """exp([delta]x), smooth at 0 (theta^2 regularised by 1e-16)."""
-    theta2 = ca.dot(delta, delta) + 1e-16
-    theta = ca.sqrt(theta2)
-    K = _skew(delta)
-    return ca.SX.eye(3) + ca.sin(theta) / theta * K + (1 - ca.cos(theta)) / theta2 * (K @ K)
-
-
-def _extreme_eigenvalues(A):
-    """Largest and smallest eigenvalues of a symmetric 3 x 3 SX matrix (Smith 1961)."""
-    q = ca.trace(A) / 3
-    B = A - q * ca.SX.eye(3)
-    p = ca.sqrt(ca.trace(B @ B) / 6 + 1e-30)
-    r = ca.fmin(ca.fmax(ca.det(B) / (2 * p**3), -1 + 1e-12), 1 - 1e-12)
-    phi = ca.acos(r) / 3
-    return q + 2 * p * ca.cos(phi), q + 2 * p * ca.cos(phi + 2 * np.pi / 3)
-
-
-def _gram_extremes(J):
-    """Largest and smallest nonzero-rank eigenvalues of the Gram matrix of a 3 x n block J.
-
-    The squared extreme singular values of J: from J^T J for n <= 3 (closed forms for n = 1, 2
-    and Smith's for n = 3) and from J J^T (3 x 3) for n > 3.
-    """
-    n = J.shape[1]
-    if n == 1:
-        value = ca.dot(J, J)
-        return value, value
-    if n == 2:
-        A = J.T @ J
-        mean = (A[0, 0] + A[1, 1]) / 2
-        radius = ca.sqrt(((A[0, 0] - A[1, 1]) / 2) ** 2 + A[0, 1] ** 2 + 1e-30)
-        return mean + radius, mean - radius
-    return _extreme_eigenvalues(J.T @ J if n == 3 else J @ J.T)
-
-
-def segment_closest_parameters(p0, p1, q0, q1) -> tuple[float, float]:
-    """Parameters (s, t) in [0, 1] of the closest points of segments p0-p1 and q0-q1 (3,)."""
-    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
-    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
-    if a <= 1e-18 and e <= 1e-18:
-        return 0.0, 0.0
-    if a <= 1e-18:
-        return 0.0, float(np.clip(f / e, 0.0, 1.0))
-    c = float(d1 @ r)
-    if e <= 1e-18:
-        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
-    b = float(d1 @ d2)
-    denom = a * e - b * b
-    s_ = float(np.clip((b * f - c * e) / denom, 0.0, 1.0)) if denom > 1e-18 else 0.0
-    t_ = (b * s_ + f) / e
-    if t_ < 0.0:
-        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
-    if t_ > 1.0:
-        return float(np.clip((b - c) / a, 0.0, 1.0)), 1.0
-    return s_, float(t_)
-
-
-def facet_member_sets(W: np.ndarray, hull: ConvexHull, count: int, tol: float = 1e-7) -> list:
-    """The wrench index sets of the ``count`` hull facets closest to the origin.
-
-    qhull's joggled (``QJ``) triangulation splits a facet with more than six coplanar wrenches
-    into many simplices; here each simplex's plane collects every wrench within ``tol`` (relative)
-    of it, equal sets are merged, and sets whose wrenches do not span a 5-dimensional plane are
-    dropped (their least-squares plane would be ill-defined).
-    """
-    offsets = -hull.equations[:, -1]
-    scale = float(np.abs(W).max())
-    sets, seen = [], set()
-    for k in np.argsort(offsets):
-        u, h = hull.equations[k, :6], offsets[k]
-        idx = np.flatnonzero(W @ u >= h - tol * scale)
-        key = tuple(idx)
-        if key in seen:
-            continue
-        seen.add(key)
-        centred = W[idx] - W[idx].mean(axis=0)
-        if len(idx) < 6 or np.linalg.matrix_rank(centred, tol=1e-9 * scale) < 5:
-            continue
-        sets.append(idx)
-        if len(sets) == count:
-            break
-    return sets
-
-
 def _why(result: EvaluationResult) -> str:
     """The kinds of violation of an infeasible result ('' when feasible)."""
     return ", ".join(sorted({v.kind for v in result.violations}))
-
-
-class _Packer:
-    """Names and shapes of the blocks of one flat parameter vector (CasADi ``p``)."""
-
-    def __init__(self):
-        self.blocks: dict[str, tuple[int, tuple[int, ...]]] = {}
-        self.size = 0
-
-    def add(self, name: str, *shape: int) -> None:
-        self.blocks[name] = (self.size, shape)
-        self.size += int(np.prod(shape))
-
-    def symbols(self, p) -> dict:
-        """name -> SX block (vectors as columns, matrices reshaped row-major)."""
-        out = {}
-        for name, (offset, shape) in self.blocks.items():
-            n = int(np.prod(shape))
-            block = p[offset : offset + n]
-            if len(shape) == 2:
-                block = ca.reshape(block, shape[1], shape[0]).T  # row-major
-            out[name] = block
-        return out
-
-    def pack(self, values: dict) -> np.ndarray:
-        p = np.zeros(self.size)
-        for name, (offset, shape) in self.blocks.items():
-            value = np.asarray(values[name], dtype=float)
-            if value.size != int(np.prod(shape)):
-                raise ValueError(f"parameter block {name}: size {value.size}, expected {shape}")
-            p[offset : offset + value.size] = value.ravel()
-        return p
 
 
 class GraspRefiner:
@@ -283,7 +163,7 @@ class GraspRefiner:
             if segments[a][0] != segments[b][0]
         ]
 
-        pk = _Packer()
+        pk = ParameterPacker()
         pk.add("R0", 3, 3)
         pk.add("anchor", F, 3)  # the start's contact points
         pk.add("frame", F, 9)  # rows t1, t2, n0 (n0: the contact face's outward normal)
@@ -309,7 +189,7 @@ class GraspRefiner:
         delta = ca.SX.sym("delta", 3)
         uv = ca.SX.sym("uv", 2 * F)  # contact coordinates in each contact's tangent plane [m]
         z = ca.vertcat(q, t, delta, uv)
-        R = P["R0"] @ _rotation(delta)
+        R = P["R0"] @ rotation_exp(delta)
         poses = self._kin.joint_poses(q)
         tips = [R @ self._kin.frame_position(q, f.tip_frame, poses) + t for f in hand.fingers]
 
@@ -391,7 +271,7 @@ class GraspRefiner:
             R_tip, p_tip = self._kin.frame_pose(q, f.tip_frame, poses)
             point = p_tip + R_tip @ P["tip_local"][i, :].T
             J = ca.jacobian(point, q)[:, f.q_indices.tolist()]
-            hi, lo = _gram_extremes(J)
+            hi, lo = gram_extremes(J)
             lam_max.append(hi)
             lam_min.append(lo)
         b_eig = P["b_eig"]
@@ -654,8 +534,6 @@ class GraspRefiner:
         st, nq, F = self.structure, self.hand.nq, len(self.hand.fingers)
         z = np.array(z, dtype=float)
         palm_R = nlp["R0"] @ Rotation.from_rotvec(z[nq + 3 : nq + 6]).as_matrix()
-        from .spatial import PalmPose
-
         tips = self.hand.tip_positions(z[:nq], PalmPose(z[nq : nq + 3], palm_R))
         values = nlp["values"]
         frames = np.asarray(values["frame"]).reshape(F, 3, 3)
@@ -698,8 +576,6 @@ class GraspRefiner:
 
     def _candidate(self, nlp: dict, z: np.ndarray) -> np.ndarray:
         """NLP solution -> candidate vector of the exact evaluator (contacts re-projected)."""
-        from .spatial import PalmPose
-
         ev, nq = self.evaluator, self.hand.nq
         t, delta = z[nq : nq + 3], z[nq + 3 : nq + 6]
         palm = PalmPose(t, nlp["R0"] @ Rotation.from_rotvec(delta).as_matrix())

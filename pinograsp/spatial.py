@@ -62,3 +62,25 @@ class PalmPose:
     def to_palm(self, p_O: np.ndarray) -> np.ndarray:
         """Object-frame points (..., 3) -> palm-frame points (..., 3)."""
         return (np.asarray(p_O) - self.position) @ self.rotation
+
+
+def segment_closest_parameters(p0, p1, q0, q1) -> tuple[float, float]:
+    """Parameters (s, t) in [0, 1] of the closest points of segments p0-p1 and q0-q1 (3,)."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    if a <= 1e-18 and e <= 1e-18:
+        return 0.0, 0.0
+    if a <= 1e-18:
+        return 0.0, float(np.clip(f / e, 0.0, 1.0))
+    c = float(d1 @ r)
+    if e <= 1e-18:
+        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
+    b = float(d1 @ d2)
+    denom = a * e - b * b
+    s_ = float(np.clip((b * f - c * e) / denom, 0.0, 1.0)) if denom > 1e-18 else 0.0
+    t_ = (b * s_ + f) / e
+    if t_ < 0.0:
+        return float(np.clip(-c / a, 0.0, 1.0)), 0.0
+    if t_ > 1.0:
+        return float(np.clip((b - c) / a, 0.0, 1.0)), 1.0
+    return s_, float(t_)

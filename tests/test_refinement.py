@@ -120,8 +120,7 @@ def test_facet_planes_merge_the_joggled_pieces_of_a_symmetric_hull():
     from scipy.spatial import ConvexHull
 
     from pinograsp.contact import primitive_wrenches
-    from pinograsp.quality import epsilon_of_wrenches
-    from pinograsp.refinement import facet_member_sets
+    from pinograsp.quality import epsilon_of_wrenches, facet_member_sets
 
     th = np.radians([0.0, 120.0, 240.0])  # a degenerate (symmetric, planar) wrench set
     n = np.column_stack([np.cos(th), np.sin(th), np.zeros(3)])
