@@ -1,5 +1,6 @@
-# PSO-only against the paper's PSwarm and against the hybrids (PSO or PSwarm, then IPOPT from the
-# best distinct particles), at equal exact-evaluation budgets, on both built-in objects with the
+# PSO-only against the paper's PSwarm, the hybrids (PSO or PSwarm, then IPOPT from the
+# best distinct particles) and the memetic PSO (IPOPT on the leader when the swarm stalls), at equal
+# exact-evaluation budgets, on both built-in objects with the
 # DLR hand.
 #   pinograsp study configs/study_pso_vs_hybrid.yaml --out runs/study_pso_vs_hybrid
 # Results: docs/study_pso_vs_hybrid.md.
@@ -12,7 +13,7 @@ base:
   optimizer: {max_evaluations: 10000, swarm_size: 42}
   output: {figures: false}
   threads: 1
-methods: [pso, pswarm, hybrid, pswarm_hybrid]
+methods: [pso, pswarm, hybrid, pswarm_hybrid, memetic]
 objects: [parallelepiped, duck]
 hands: [dlr_hit2]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]

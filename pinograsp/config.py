@@ -97,10 +97,11 @@ class SeedGraspConfig(_Section):
 
 
 class OptimizerConfig(_Section):
-    method: Literal["pso", "pswarm", "hybrid", "pswarm_hybrid"] = Field(
+    method: Literal["pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic"] = Field(
         "pso",
         description="pso; pswarm (PSO + poll step); hybrid (PSO, then IPOPT from the best "
-        "distinct particles); pswarm_hybrid (PSwarm, then IPOPT)",
+        "distinct particles); pswarm_hybrid (PSwarm, then IPOPT); memetic (PSO with IPOPT on "
+        "the leader whenever an iteration does not improve it, every refine_interval at most)",
     )
     max_evaluations: int = Field(10_000, ge=1)
     swarm_size: int = Field(42, ge=2)
@@ -128,6 +129,9 @@ class OptimizerConfig(_Section):
     )
     refine_hessian: Literal["limited-memory", "exact"] = Field(
         "limited-memory", description="hybrid: IPOPT's Hessian"
+    )
+    refine_interval: int = Field(
+        1000, ge=1, description="memetic: evaluations between two refinements at least"
     )
 
 

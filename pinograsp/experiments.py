@@ -258,6 +258,14 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         )
         if reserve:
             settings = replace(settings, max_evaluations=opt.max_evaluations - reserve)
+        local_search = None
+        if opt.method == "memetic":  # IPOPT on the leader whenever the swarm stalls
+            refiner = make_refiner(ev, opt)
+
+            def local_search(x: np.ndarray) -> tuple[np.ndarray, float, int]:
+                out = refiner.refine(x)
+                return out.x, float(out.result.quality), out.exact_evaluations
+
         result = run_pso(
             lambda X: ev.evaluate_batch(X).quality,
             ev.lower,
@@ -268,6 +276,9 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             progress_label=config.name,
             on_iteration=checkpoint,
             pattern_search=pattern,
+            local_search=local_search,
+            local_interval=opt.refine_interval,
+            local_cost=opt.refine_rounds + 1,
         )
         if refined and result.status == "completed":
             result = refine_swarm(ev, result, opt, start)
@@ -294,13 +305,11 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         ev.close()
 
 
-def refine_swarm(
-    ev: GraspEvaluator, result: OptimizationResult, opt, start: float
-) -> OptimizationResult:
-    """The hybrid's second stage: IPOPT from the best distinct feasible particles."""
+def make_refiner(ev: GraspEvaluator, opt):
+    """The IPOPT refiner of a run's ``optimizer.refine_*`` settings."""
     from .refinement import GraspRefiner, RefinementSettings
 
-    refiner = GraspRefiner(
+    return GraspRefiner(
         ev,
         RefinementSettings(
             rounds=opt.refine_rounds,
@@ -312,6 +321,13 @@ def refine_swarm(
             hessian=opt.refine_hessian,
         ),
     )
+
+
+def refine_swarm(
+    ev: GraspEvaluator, result: OptimizationResult, opt, start: float
+) -> OptimizationResult:
+    """The hybrid's second stage: IPOPT from the best distinct feasible particles."""
+    refiner = make_refiner(ev, opt)
     span = ev.upper - ev.lower
     order = np.argsort(-result.swarm_quality)
     starts: list[tuple[np.ndarray, float]] = []

@@ -153,6 +153,9 @@ def run_pso(
     progress_label: str = "pso",
     on_iteration: Callable[[OptimizationResult], None] | None = None,
     pattern_search: PatternSearchSettings | None = None,
+    local_search: Callable[[np.ndarray], tuple[np.ndarray, float, int]] | None = None,
+    local_interval: int = 1000,
+    local_cost: int = 4,
 ) -> OptimizationResult:
     """Maximise ``evaluate_batch`` (candidates (P, n) -> qualities (P,)) within the box.
 
@@ -166,6 +169,10 @@ def run_pso(
         on_iteration: called with the result so far after every iteration (for checkpoints).
         pattern_search: with settings, the PSwarm variant: a poll step around the leader after
             every iteration that did not improve it (its evaluations count in the budget).
+        local_search: the memetic variant: ``leader -> (x, quality, evaluations used)``, run on
+            the leader after an iteration that did not improve it, at most once every
+            ``local_interval`` evaluations and only while ``local_cost`` (its most evaluations)
+            fit in the budget; a better result becomes the leader.
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     span = upper - lower
@@ -185,8 +192,12 @@ def run_pso(
     g_best, g_q = x[0].copy(), -np.inf
     status = "completed"
     method = "pso" if pattern_search is None else "pswarm"
+    if local_search is not None:
+        method = "memetic"
     alpha = pattern_search.alpha_start if pattern_search is not None else 0.0
     polls = {"polls": 0, "successful_polls": 0}
+    locals_done = {"local_searches": 0, "successful_local_searches": 0}
+    last_local = 0
 
     def snapshot() -> OptimizationResult:
         return OptimizationResult(
@@ -197,7 +208,10 @@ def run_pso(
             status=status,
             history=list(history),
             method=method,
-            info=dict(polls, alpha=alpha) if pattern_search is not None else {},
+            info={
+                **(dict(polls, alpha=alpha) if pattern_search is not None else {}),
+                **(locals_done if local_search is not None else {}),
+            },
             swarm_x=personal_best.copy(),
             swarm_quality=personal_q.copy(),
         )
@@ -237,6 +251,22 @@ def run_pso(
                     polls["successful_polls"] += 1
                 else:
                     alpha *= pattern_search.contract
+                history.append(HistoryPoint(evaluations, time.perf_counter() - start, g_q))
+            if (
+                local_search is not None
+                and not improved
+                and evaluations - last_local >= local_interval
+                and settings.max_evaluations - evaluations >= local_cost
+            ):
+                x_local, q_local, used = local_search(g_best.copy())
+                evaluations += int(used)
+                last_local = evaluations
+                locals_done["local_searches"] += 1
+                if q_local > g_q:
+                    k = int(np.argmax(personal_q))
+                    g_q, g_best = float(q_local), np.clip(x_local, lower, upper)
+                    personal_best[k], personal_q[k] = g_best, g_q  # the leader moves
+                    locals_done["successful_local_searches"] += 1
                 history.append(HistoryPoint(evaluations, time.perf_counter() - start, g_q))
             progress.update(evaluations, g_q)
             if on_iteration is not None:

@@ -324,3 +324,31 @@ def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):
     )
     assert code == 0
     assert json.loads((tmp_path / "run" / "result.json").read_text())["object"]["name"] == "ball_mm"
+
+
+def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
+    out = tmp_path / "memetic"
+    code = main(
+        [
+            "run",
+            str(CONFIGS / "default.yaml"),
+            "--out",
+            str(out),
+            "--set",
+            "optimizer.method=memetic",
+            "--set",
+            "optimizer.max_evaluations=420",
+            "--set",
+            "optimizer.refine_interval=100",
+            "--set",
+            "seed=4",
+            "--set",
+            "output.figures=false",
+        ]
+    )
+    assert code == 0
+    r = json.loads((out / "result.json").read_text())
+    info = r["optimizer_info"]
+    assert r["method"] == "memetic" and r["evaluations"] == 420  # refinements count in it
+    assert info["local_searches"] >= 1
+    assert r["final"]["feasible"] and r["final"]["quality"] >= r["initial"]["quality"]

@@ -154,3 +154,32 @@ def test_pswarm_poll_contracts_at_the_optimum_and_expands_on_success():
     )
     assert r.info["successful_polls"] >= 1 and r.info["alpha"] > 0.01
     assert r.quality > 0
+
+
+def test_memetic_local_search_on_stalls_within_the_budget():
+    counted, calls = [], []
+
+    def f(X):
+        counted.append(len(X))
+        return sphere(X)
+
+    def local(x):  # a perfect local search: jumps to the optimum, spends 4 evaluations
+        calls.append(sum(counted))
+        counted.append(4)
+        return np.full(3, 0.3), 0.0, 4
+
+    r = run_pso(
+        f,
+        -np.ones(3),
+        np.ones(3),
+        PSOSettings(max_evaluations=1000),
+        np.random.default_rng(0),
+        local_search=local,
+        local_interval=200,
+        local_cost=4,
+    )
+    assert r.method == "memetic" and sum(counted) == r.evaluations == 1000
+    assert r.info["local_searches"] == len(calls) >= 1
+    assert r.info["successful_local_searches"] == 1  # after the jump nothing is better than 0
+    assert r.quality == 0.0 and np.allclose(r.x, 0.3)
+    assert all(b - a >= 200 for a, b in zip(calls, calls[1:], strict=False))  # the interval
