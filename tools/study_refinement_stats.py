@@ -23,12 +23,23 @@ def main() -> None:
     parser.add_argument("study_dir", type=Path)
     args = parser.parse_args()
     groups: dict[tuple[str, str], list[dict]] = {}
+    memetic: dict[str, list[dict]] = {}
     for path in sorted((args.study_dir / "runs").glob("*/result.json")):
         record = json.loads(path.read_text())
-        refinements = record.get("optimizer_info", {}).get("refinements")
-        if record.get("status") != "completed" or refinements is None:
+        info = record.get("optimizer_info", {})
+        if record.get("status") != "completed":
             continue
-        groups.setdefault((record["object"]["name"], record["method"]), []).append(record)
+        if "local_searches" in info:
+            memetic.setdefault(record["object"]["name"], []).append(info)
+        if info.get("refinements") is not None:
+            groups.setdefault((record["object"]["name"], record["method"]), []).append(record)
+    for obj, infos in sorted(memetic.items()):
+        n = [i["local_searches"] for i in infos]
+        ok = [i["successful_local_searches"] for i in infos]
+        print(
+            f"{obj} / memetic: {len(infos)} runs, {np.mean(n):.1f} refinements of the leader a "
+            f"run, {sum(ok)} of {sum(n)} improved it"
+        )
     for (obj, method), records in sorted(groups.items()):
         refs = [r for record in records for r in record["optimizer_info"]["refinements"]]
         improved = [r for r in refs if r["final_quality"] > r["start_quality"]]
@@ -45,7 +56,7 @@ def main() -> None:
     with (args.study_dir / "runs.csv").open() as fh:
         rows = [r for r in csv.DictReader(fh) if r.get("status", "completed") == "completed"]
     q = {(r["object"], r["method"], r["seed"]): float(r["final_quality"]) for r in rows}
-    for hybrid, base in (("hybrid", "pso"), ("pswarm_hybrid", "pswarm")):
+    for hybrid, base in (("hybrid", "pso"), ("pswarm_hybrid", "pswarm"), ("memetic", "pso")):
         for obj in sorted({r["object"] for r in rows}):
             pairs = [
                 (q[(obj, hybrid, s)], q[(obj, base, s)])
