@@ -18,13 +18,20 @@ from pinograsp.quality import Objective, ferrari_canny
 from pinograsp.spatial import PalmPose
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-FAST = ["--set", "optimizer.max_evaluations=210"]
+FAST_SET = "optimizer.max_evaluations=210"
+FAST = ["--set", FAST_SET]
 # seeds whose seed-grasp search is short (the search is random trial and error)
 QUICK_SEED = {"paper_parallelepiped": 4, "paper_duck": 5}
 
 
 def run_cli(config: Path, out: Path, *extra: str) -> int:
     return main(["run", str(config), "--out", str(out), *FAST, *extra])
+
+
+def run_set(config: Path, out: Path | str, *assignments: str) -> int:
+    """``pinograsp run CONFIG --out OUT --set A --set B ...``."""
+    sets = [arg for assignment in assignments for arg in ("--set", assignment)]
+    return main(["run", str(config), "--out", str(out), *sets])
 
 
 @pytest.fixture(scope="module", params=["paper_parallelepiped", "paper_duck"])
@@ -132,20 +139,13 @@ def test_default_config_on_meshes_not_in_the_repository(tmp_path, shape):
     mesh.apply_scale(1000.0)  # written in millimetres
     mesh.export(path)
     out = tmp_path / "run"
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(out),
-            *FAST,
-            "--set",
-            f"object.path={path}",
-            "--set",
-            "object.scale=0.001",
-            "--set",
-            "output.figures=false",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        out,
+        FAST_SET,
+        f"object.path={path}",
+        "object.scale=0.001",
+        "output.figures=false",
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -165,15 +165,10 @@ def test_typo_in_a_config_key(tmp_path, capsys):
 
 
 def test_missing_mesh(tmp_path, capsys):
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(tmp_path / "o"),
-            "--set",
-            f"object.path={tmp_path / 'nope.stl'}",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        tmp_path / "o",
+        f"object.path={tmp_path / 'nope.stl'}",
     )
     assert code == 2
     assert "mesh file not found" in capsys.readouterr().err
@@ -183,17 +178,11 @@ def test_missing_mesh(tmp_path, capsys):
 def test_object_too_large_or_too_small(tmp_path, capsys, size):
     path = tmp_path / "cube.stl"
     trimesh.creation.box(extents=(size, size, size)).export(path)
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(tmp_path / "o"),
-            "--set",
-            f"object.path={path}",
-            "--set",
-            "seed_grasp.max_poses=30",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        tmp_path / "o",
+        f"object.path={path}",
+        "seed_grasp.max_poses=30",
     )
     assert code == 2
     assert "no feasible grasp of cube with dlr_hit2 after 30 palm poses" in capsys.readouterr().err
@@ -217,17 +206,11 @@ def test_ctrl_c_keeps_what_was_computed(tmp_path, monkeypatch):
 
     monkeypatch.setattr(GraspEvaluator, "evaluate_batch", interrupting)
     out = tmp_path / "run"
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "paper_parallelepiped.yaml"),
-            "--out",
-            str(out),
-            "--set",
-            "seed=4",
-            "--set",
-            "output.figures=false",
-        ]
+    code = run_set(
+        CONFIGS / "paper_parallelepiped.yaml",
+        out,
+        "seed=4",
+        "output.figures=false",
     )
     assert code == 130
     r = json.loads((out / "result.json").read_text())
@@ -255,23 +238,14 @@ def test_hands_and_objects_commands(capsys):
 @pytest.mark.parametrize("method", ["hybrid", "pswarm_hybrid"])
 def test_hybrid_run_refines_within_the_budget(tmp_path, method):
     out = tmp_path / method
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(out),
-            "--set",
-            f"optimizer.method={method}",
-            "--set",
-            "optimizer.max_evaluations=300",
-            "--set",
-            "optimizer.refine_starts=1",
-            "--set",
-            "seed=4",
-            "--set",
-            "output.figures=false",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        out,
+        f"optimizer.method={method}",
+        "optimizer.max_evaluations=300",
+        "optimizer.refine_starts=1",
+        "seed=4",
+        "output.figures=false",
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -286,19 +260,12 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
 
 
 def test_hybrid_budget_too_small(tmp_path, capsys):
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(tmp_path / "o"),
-            "--set",
-            "optimizer.method=hybrid",
-            "--set",
-            "optimizer.max_evaluations=45",
-            "--set",
-            "seed=4",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        tmp_path / "o",
+        "optimizer.method=hybrid",
+        "optimizer.max_evaluations=45",
+        "seed=4",
     )
     assert code == 2
     assert "hybrid needs max_evaluations >= swarm_size + 12" in capsys.readouterr().err
@@ -307,20 +274,13 @@ def test_hybrid_budget_too_small(tmp_path, capsys):
 def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):
     trimesh.creation.icosphere(subdivisions=3, radius=35.0).export(tmp_path / "ball_mm.stl")
     monkeypatch.chdir(tmp_path)
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            "run",
-            *FAST,
-            "--set",
-            "object.path=ball_mm.stl",
-            "--set",
-            "object.scale=0.001",
-            "--set",
-            "output.figures=false",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        "run",
+        FAST_SET,
+        "object.path=ball_mm.stl",
+        "object.scale=0.001",
+        "output.figures=false",
     )
     assert code == 0
     assert json.loads((tmp_path / "run" / "result.json").read_text())["object"]["name"] == "ball_mm"
@@ -328,23 +288,14 @@ def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):
 
 def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
     out = tmp_path / "memetic"
-    code = main(
-        [
-            "run",
-            str(CONFIGS / "default.yaml"),
-            "--out",
-            str(out),
-            "--set",
-            "optimizer.method=memetic",
-            "--set",
-            "optimizer.max_evaluations=420",
-            "--set",
-            "optimizer.refine_interval=100",
-            "--set",
-            "seed=4",
-            "--set",
-            "output.figures=false",
-        ]
+    code = run_set(
+        CONFIGS / "default.yaml",
+        out,
+        "optimizer.method=memetic",
+        "optimizer.max_evaluations=420",
+        "optimizer.refine_interval=100",
+        "seed=4",
+        "output.figures=false",
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
