@@ -298,7 +298,6 @@ class GraspRefiner:
             "segments": segments,
             "pairs": pairs,
             "segment_ends": segment_ends,
-            "contact_points": ca.Function("contacts", [z, p], [ca.horzcat(*points).T]),
             "contact_normals": ca.Function("normals", [z, p], [ca.horzcat(*normals).T]),
             "wrenches": ca.Function("wrenches", [z, p], [W]),
             "surrogate": ca.Function("surrogate", [z, p], [surrogate]),
@@ -512,7 +511,8 @@ class GraspRefiner:
         """The NLP around ``start``, inspectable before IPOPT runs.
 
         Returns the round's data (see :meth:`round_data`) plus the symbolic variables ``z``
-        (q, palm position, palm rotation vector: nq + 6), the objective ``f`` (minus the
+        (q, palm position, palm rotation vector, then (u, v) per contact: nq + 6 + 2 F), the
+        objective ``f`` (minus the
         surrogate) and constraints ``g`` with this round's parameters substituted, and
         functions of z alone: ``surrogate``, ``epsilon_surrogate``, ``iota`` (~ 1 / n_c).
         """
