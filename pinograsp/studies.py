@@ -112,6 +112,7 @@ def expand_runs(study: StudyConfig, base_dir: Path) -> list[tuple[str, RunConfig
 def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool = False) -> dict:
     """Worker: one run (skipped when already completed, or failed and not retried); its row."""
     from .experiments import run, write_json_atomic
+    from .seed import NoFeasibleGraspError
 
     out = Path(out_dir)
     result_path = out / "result.json"
@@ -125,22 +126,22 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
     start = time.perf_counter()
     try:
         outcome = run(config, out, Path(base_dir))
-    except PinograspError as exc:
-        record = json.loads(result_path.read_text()) if result_path.is_file() else {}
-        if record.get("status") != "failed":  # run() records seed-search failures itself
-            record = {
-                "name": config.name,
-                "hand": _label(config_dict["hand"]),
-                "object": {"name": _label(config_dict["object"])},
-                "seed": config.seed,
-                "method": config.optimizer.method,
-                "status": "failed",
-                "stage": "setup",
-                "error": f"{type(exc).__name__}: {exc}",
-                "evaluations": 0,
-                "wall_time_s": time.perf_counter() - start,
-            }
-            write_json_atomic(result_path, record)
+    except NoFeasibleGraspError:  # run() has recorded it, with the seed search's evaluations
+        return _row(json.loads(result_path.read_text()))
+    except PinograspError as exc:  # before run() had a record to write (a mesh, a hand)
+        record = {
+            "name": config.name,
+            "hand": _label(config_dict["hand"]),
+            "object": {"name": _label(config_dict["object"])},
+            "seed": config.seed,
+            "method": config.optimizer.method,
+            "status": "failed",
+            "stage": "setup",
+            "error": f"{type(exc).__name__}: {exc}",
+            "evaluations": 0,
+            "wall_time_s": time.perf_counter() - start,
+        }
+        write_json_atomic(result_path, record)
         return _row(record)
     return _row(outcome.result)
 
