@@ -119,6 +119,44 @@ def _bounding_radius(geometry: coal.CollisionGeometry) -> float:
     return float(geometry.aabb_radius)
 
 
+_BOX_SAMPLES = np.stack(np.meshgrid(*[np.linspace(-1.0, 1.0, 3)] * 3, indexing="ij"), -1).reshape(
+    -1, 3
+)
+
+
+def shape_distances(hand: Hand, obj: GraspObject, q: np.ndarray, palm: PalmPose) -> np.ndarray:
+    """(K,) [m] signed distance of each of the hand's collision shapes from the object.
+
+    Positive: the gap; negative: the penetration depth. Spheres and capsules are exact (the
+    capsule's axis minimised by the branch and bound of
+    :meth:`~pinograsp.objects.GraspObject.segments_min_signed_distance`, to 0.25 mm); other
+    shapes use coal's distance when apart and the deepest of 27 sample points when they cut in.
+    Used by the pre-grasp and the tests, not in the evaluator's hot path.
+    """
+    poses = hand.collision_poses(q, palm)
+    out = np.empty(len(poses))
+    req, res, eye = coal.DistanceRequest(), coal.DistanceResult(), coal.Transform3s()
+    for k, (shape, pose) in enumerate(zip(hand.collision_shapes, poses, strict=True)):
+        g = shape.geometry
+        if isinstance(g, coal.Sphere):
+            out[k] = obj.signed_distance(pose[:3, 3][None])[0] - g.radius
+        elif isinstance(g, coal.Capsule):
+            ends = pose[:3, :3] @ np.array([[0, 0, -g.halfLength], [0, 0, g.halfLength]]).T
+            p0, p1 = (ends.T + pose[:3, 3])
+            out[k] = obj.segments_min_signed_distance(p0, p1, np.inf, exact=True)[0] - g.radius
+        else:
+            res.clear()
+            d = coal.distance(obj.bvh, eye, g, coal.Transform3s(pose[:3, :3], pose[:3, 3]), req, res)
+            if d > 0 and obj.signed_distance(pose[:3, 3][None])[0] > 0:
+                out[k] = d
+            elif isinstance(g, coal.Box):
+                pts = (_BOX_SAMPLES * np.asarray(g.halfSide)) @ pose[:3, :3].T + pose[:3, 3]
+                out[k] = min(float(obj.signed_distance(pts).min()), 0.0)
+            else:
+                out[k] = min(d, 0.0)
+    return out
+
+
 class GraspEvaluator:
     """Scores candidate vectors for one hand, object and chart.
 
@@ -176,7 +214,7 @@ class GraspEvaluator:
         self.timings: dict[str, float] = {}
         shapes = hand.collision_shapes
         self._link_shapes = [k for k, s in enumerate(shapes) if not s.is_fingertip]
-        self._shape_finger = np.array([self._finger_of_joint(s.joint_id) for s in shapes])
+        self._shape_finger = hand.shape_fingers
         self._shape_radius = np.array([_bounding_radius(s.geometry) for s in shapes])
         self._shape_joints = sorted({s.joint_id for s in shapes})
         fingers = self._shape_finger
@@ -203,13 +241,6 @@ class GraspEvaluator:
         qs = self.hand.random_configuration(rng, 200)
         p, _ = self.hand.tip_jacobians(qs)
         return float(np.linalg.norm(p, axis=-1).max())
-
-    def _finger_of_joint(self, joint_id: int) -> int:
-        for i, f in enumerate(self.hand.fingers):
-            chain = self.hand.model.supports[self.hand.model.frames[f.tip_frame_id].parentJoint]
-            if joint_id in list(chain)[1:]:
-                return i
-        return -1
 
     def close(self) -> None:
         if self._pool is not None:

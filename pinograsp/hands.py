@@ -290,6 +290,20 @@ class Hand:
                 q[joint.idx_q] = value
         return q
 
+    @cached_property
+    def shape_fingers(self) -> np.ndarray:
+        """(K,) the finger that carries each of :attr:`collision_shapes` (-1: the palm or a link
+        shared by several fingers)."""
+        model = self.model
+        out = np.full(len(self.collision_shapes), -1)
+        for k, shape in enumerate(self.collision_shapes):
+            for i, f in enumerate(self.fingers):
+                chain = list(model.supports[model.frames[f.tip_frame_id].parentJoint])[1:]
+                if shape.joint_id in chain:
+                    out[k] = i
+                    break
+        return out
+
     def finger(self, name: str) -> Finger:
         for f in self.fingers:
             if f.name == name:
