@@ -81,6 +81,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"  {r['evaluations']} evaluations (+{r['seed_evaluations']} for the seed grasp) in "
         f"{r['wall_time_s']:.1f} s; status {r['status']}; results in {out}"
     )
+    v = r.get("validation")
+    if v is not None:
+        tried = len(v.get("candidates", []))
+        print(
+            f"  MuJoCo validation: holds in {v['directions_held']}/6 directions"
+            + (f" (best of {tried} candidates simulated)" if tried > 1 else "")
+            + f"; {out}/validation.json"
+        )
     return 130 if outcome.status == "interrupted" else 0
 
 
@@ -134,6 +142,31 @@ def _cmd_study(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .studies import validate_study
+    from .validation import validate_run_dir
+
+    target = Path(args.dir)
+    base = Path(args.base) if args.base else None
+    if (target / "runs").is_dir():
+        rows = validate_study(target, base)
+        held = sum(r["holds"] is True for r in rows)
+        print(
+            f"{target}: {held} of {len(rows)} final grasps hold in all six directions; "
+            "runs.csv and summary.md updated"
+        )
+        return 0
+    out = validate_run_dir(target, base)
+    print(
+        f"{target}: holds in {out['directions_held']}/6 directions "
+        f"(settle {out['settle_rotation_deg']:.1f} deg, {out['fingers_in_contact']} fingers in "
+        f"contact); {target}/validation.json"
+    )
+    return 0
+
+
 def _add_set_option(parser: argparse.ArgumentParser, help_text: str) -> None:
     parser.add_argument(
         "--set", action="append", default=[], metavar="KEY.PATH=VALUE", help=help_text
@@ -164,6 +197,10 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("run_dir")
     show.add_argument("--base", help="directory that relative paths in its config.yaml start from")
     show.set_defaults(func=_cmd_show)
+    val = sub.add_parser("validate", help="simulate a run's (or a study's) final grasps in MuJoCo")
+    val.add_argument("dir", help="a run directory or a study directory")
+    val.add_argument("--base", help="directory that relative paths in config.yaml start from")
+    val.set_defaults(func=_cmd_validate)
     sub.add_parser("hands", help="list the shipped hands").set_defaults(func=_cmd_hands)
     sub.add_parser("objects", help="list the built-in objects").set_defaults(func=_cmd_objects)
     dist = sub.add_parser("distortion", help="how evenly each chart covers an object's surface")

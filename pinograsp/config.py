@@ -85,9 +85,82 @@ class ObjectiveConfig(_Section):
 
 
 class FeasibilityConfig(_Section):
+    """What makes a grasp feasible (``docs/evaluation.md``)."""
+
     contact_tolerance: float = Field(0.001, ge=0, description="[m]")
-    penetration_tolerance: float = Field(0.001, ge=0, description="[m]")
+    penetration_tolerance: float = Field(
+        0.001, ge=0, description="[m] depth allowed to the fingertip's own link (all links "
+        "when link_clearance is null)"
+    )
+    link_clearance: float | None = Field(
+        0.0005, description="[m] least gap of the palm and every link but the fingertip's own; "
+        "null: those too may penetrate by penetration_tolerance (the paper configs)"
+    )
     finger_collisions: bool = True
+    force_closure_tolerance: float = Field(
+        1e-6, ge=0, description="force closure: epsilon > this times the largest wrench norm"
+    )
+    squeeze: bool = Field(
+        True, description="a balancing squeeze (squeeze section) must exist within the limits"
+    )
+
+
+class SqueezeConfig(_Section):
+    """The hand's servos and the computed squeeze (``docs/validation.md``)."""
+
+    stiffness: float | dict[str, float] = Field(
+        40.0, description="[N m/rad] servo stiffness of every joint, or joint name -> value"
+    )
+    default_stiffness: float = Field(
+        40.0, gt=0, description="[N m/rad] of joints a stiffness mapping does not name"
+    )
+    normal_force: float = Field(2.0, gt=0, description="[N] least normal force of each finger")
+    cone_margin: float = Field(0.25, ge=0, lt=1, description="forces inside mu (1 - margin)")
+    pregrasp_clearance: float = Field(0.01, gt=0, description="[m] open fingers' clearance")
+    resist_test_loads: bool = Field(
+        True, description="the squeeze keeps the contacts in their cones under the validation's "
+        "test forces (validation.force_scale x weight along +-x, +-y, +-z)"
+    )
+    max_rotation_deg: float = Field(
+        7.5, gt=0, description="[deg] most a test force may turn the object (quasi-static)"
+    )
+
+    @model_validator(mode="after")
+    def _positive(self) -> SqueezeConfig:
+        values = self.stiffness.values() if isinstance(self.stiffness, dict) else [self.stiffness]
+        if not all(v > 0 for v in values):
+            raise ValueError("squeeze.stiffness values must be > 0 [N m/rad]")
+        return self
+
+
+class ValidationConfig(_Section):
+    """The MuJoCo validation of the final grasp (``docs/validation.md``)."""
+
+    enabled: bool = True
+    object_mass: float = Field(0.1, gt=0, description="[kg]")
+    friction: float | None = Field(None, ge=0, description="null: contact.mu")
+    damping_ratio: float = Field(0.05, ge=0, description="servo kv = ratio * kp")
+    timestep: float = Field(0.001, gt=0, description="[s]")
+    contact_solref: tuple[float, float] = Field(
+        (0.002, 1.0), description="MuJoCo solref of hand-object contacts (time constant [s], "
+        "damping ratio): stiff, as for rigid fingertips and objects"
+    )
+    contact_solimp: tuple[float, float, float] = Field(
+        (0.99, 0.999, 0.001), description="MuJoCo solimp (d0, dwidth, width [m]) of those"
+    )
+    decomposition: Literal["auto", "coacd", "hull"] = "auto"
+    decomposition_threshold: float = Field(0.05, gt=0, description="CoACD concavity")
+    force_scale: float = Field(10.0, ge=0, description="external force / object weight")
+    translation_threshold: float = Field(0.05, gt=0, description="[m]")
+    rotation_threshold: float = Field(15.0, gt=0, description="[deg]")
+    approach_time: float = Field(0.2, gt=0, description="[s] pre-grasp -> grasp")
+    squeeze_time: float = Field(0.2, gt=0, description="[s] grasp -> squeeze")
+    settle_time: float = Field(0.2, ge=0, description="[s]")
+    force_time: float = Field(1.0, gt=0, description="[s] each external-force test")
+    candidates: int = Field(
+        5, ge=1, description="simulate the best this many distinct final candidates; keep the "
+        "best that holds"
+    )
 
 
 class SeedGraspConfig(_Section):
@@ -151,6 +224,8 @@ class RunConfig(_Section):
     feasibility: FeasibilityConfig = FeasibilityConfig()
     seed_grasp: SeedGraspConfig = SeedGraspConfig()
     optimizer: OptimizerConfig = OptimizerConfig()
+    squeeze: SqueezeConfig = SqueezeConfig()
+    validation: ValidationConfig = ValidationConfig()
     output: OutputConfig = OutputConfig()
 
 

@@ -38,16 +38,21 @@ from .objects import GraspObject
 from .quality import Objective, epsilon_of_wrenches
 from .spatial import PalmPose
 
+#: violation kinds that are flags (size 1.0), not distances
+_FLAGS = ("force_closure", "squeeze")
+
 
 @dataclass(frozen=True)
 class Violation:
     """One reason a candidate is infeasible.
 
     Attributes:
-        kind: ``unreachable``, ``contact``, ``penetration``, ``finger_collision`` or
-            ``force_closure``.
+        kind: ``unreachable``, ``contact``, ``penetration`` (a shape inside the object),
+            ``clearance`` (a link or the palm closer than ``link_clearance``),
+            ``finger_collision``, ``force_closure`` or ``squeeze`` (no balancing squeeze).
         where: the finger, shape or pair concerned.
-        size: [m] how far the candidate is from satisfying it (1.0 for force closure: a flag).
+        size: [m] how far the candidate is from satisfying it (1.0 for the flags
+            ``force_closure`` and ``squeeze``).
     """
 
     kind: str
@@ -84,7 +89,7 @@ class EvaluationResult:
     @property
     def violation(self) -> float:
         """[m] total size of the geometric violations."""
-        return float(sum(v.size for v in self.violations if v.kind != "force_closure"))
+        return float(sum(v.size for v in self.violations if v.kind not in _FLAGS))
 
 
 @dataclass
@@ -101,11 +106,29 @@ class BatchEvaluation:
 
 @dataclass(frozen=True)
 class Tolerances:
-    """Feasibility tolerances [m]."""
+    """Feasibility tolerances.
+
+    Attributes:
+        contact: [m] |sd(fingertip centre) - r| allowed.
+        penetration: [m] depth allowed to the link that carries a fingertip (and to every shape
+            when ``link_clearance`` is ``None``).
+        check_finger_collisions: check shapes of different fingers against each other.
+        link_clearance: [m] least gap between the object and the palm and every link that
+            carries no fingertip (``None``: the ``penetration`` rule for them too).
+        force_closure: epsilon must exceed this times the largest primitive wrench norm.
+    """
 
     contact: float = 0.001
     penetration: float = 0.001
     check_finger_collisions: bool = True
+    link_clearance: float | None = 0.0005
+    force_closure: float = 1e-6
+
+    def required_gap(self, on_fingertip_link: bool) -> float:
+        """[m] the least signed distance a non-fingertip shape must keep (negative: a depth)."""
+        if on_fingertip_link or self.link_clearance is None:
+            return -self.penetration
+        return self.link_clearance
 
 
 def _bounding_radius(geometry: coal.CollisionGeometry) -> float:
@@ -170,6 +193,8 @@ class GraspEvaluator:
         palm_range: [m] half-size of the box of palm positions around the COM (default: the
             object's max radius plus the hand's reach).
         threads: worker threads for the wrench hulls (qhull releases the GIL).
+        planner: a :class:`~pinograsp.plan.GraspPlanner`: a grasp is then feasible only if a
+            balancing squeeze exists (violation ``squeeze``); ``None``: not checked.
     """
 
     def __init__(
@@ -184,6 +209,7 @@ class GraspEvaluator:
         tolerances: Tolerances | None = None,
         palm_range: float | None = None,
         threads: int = 2,
+        planner=None,
     ):
         if chart.object is not obj:
             raise PinograspError("the chart was built for another object")
@@ -194,6 +220,7 @@ class GraspEvaluator:
             obj.torque_scale if torque_scale is None else torque_scale
         )
         self.tolerances = tolerances or Tolerances()
+        self.planner = planner
         self.n_fingers = len(hand.fingers)
         self.dim = chart.dim
         reach = self._hand_reach()
@@ -225,6 +252,16 @@ class GraspEvaluator:
         self._capsule_shapes = [k for k in self._link_shapes if shapes[k].capsule is not None]
         self._other_link_shapes = [k for k in self._link_shapes if shapes[k].capsule is None]
         self._capsule_radius = np.array([shapes[k].capsule[2] for k in self._capsule_shapes])
+        tip_joints = {hand.model.frames[f.tip_frame_id].parentJoint for f in hand.fingers}
+        self._required_gap = np.array(
+            [self.tolerances.required_gap(s.joint_id in tip_joints) for s in shapes]
+        )
+        # capsules: the axis must stay radius + required gap away
+        self._capsule_threshold = np.array(
+            [shapes[k].capsule[2] + self._required_gap[k] for k in self._capsule_shapes]
+        )
+        if np.any(self._capsule_threshold < 0):
+            raise PinograspError("penetration_tolerance exceeds a capsule's radius")
         self._capsule_ends = {}
         for k in self._capsule_shapes:  # segment ends in the shape's own frame (axis z)
             half = shapes[k].geometry.halfLength
@@ -338,15 +375,37 @@ class GraspEvaluator:
             eps[idx] = [epsilon_of_wrenches(W) for W in wrench_sets]
         t4 = time.perf_counter()
 
-        feasible = kin_ok & (eps > 0)
+        # force closure: epsilon clearly above zero for the wrenches' scale (a grasp whose origin
+        # lies on the hull's boundary gets epsilon ~ 1e-11 from the joggled hull)
+        fc = np.zeros(n, dtype=bool)
+        for k, W in zip(idx, wrench_sets, strict=True):
+            scale = float(np.sqrt((W * W).sum(axis=1).max()))
+            fc[k] = eps[k] > self.tolerances.force_closure * scale
+        eps = np.where(fc, eps, 0.0)
+        squeeze_ok = np.ones(n, dtype=bool)
+        resisted = np.zeros(n)  # the fraction of the test loads a squeeze resists
+        if self.planner is not None:
+            for k in np.flatnonzero(kin_ok & fc):
+                J_O = np.einsum("ij,fjv->fiv", rotations[k], J_contact[k])
+                resisted[k] = self.planner.resisted_fraction(q[k], p[k], nrm[k], J_O)
+                squeeze_ok[k] = resisted[k] >= 1.0 - 1e-9
+        t5 = time.perf_counter()
+        feasible = kin_ok & fc & squeeze_ok
         objective = np.where(kin_ok, self.objective(eps, nc), np.nan)
-        quality = np.where(feasible, objective, self.floor - 1.0 - 1000.0 * violation)
+        # a force-closure grasp without a full squeeze ranks above one that is not force
+        # closure: floor - 1 + 0.5 * (the fraction of the test loads it resists)
+        quality = np.where(
+            feasible,
+            objective,
+            self.floor - 1.0 - 1000.0 * violation + 0.5 * np.where(squeeze_ok, 0.0, resisted),
+        )
         timings = {
             "chart": t1 - t0,
             "ik": t2 - t1,
             "coal_fk": t_coal,
             "checks_other": (t3 - t2) - t_coal,
             "hull": t4 - t3,
+            "squeeze": t5 - t4,
         }
         for key, value in timings.items():
             self.timings[key] = self.timings.get(key, 0.0) + value
@@ -358,6 +417,8 @@ class GraspEvaluator:
             vs = per_candidate_violations[k]
             if kin_ok[k] and eps[k] == 0:
                 vs = [*vs, Violation("force_closure", "grasp", 1.0)]
+            elif kin_ok[k] and not squeeze_ok[k]:
+                vs = [*vs, Violation("squeeze", "grasp", 1.0)]
             results.append(
                 EvaluationResult(
                     quality=float(quality[k]),
@@ -432,25 +493,29 @@ class GraspEvaluator:
         if caps:
             p0 = np.array([poses[k] @ self._capsule_ends[k][0] for k in caps])[:, :3]
             p1 = np.array([poses[k] @ self._capsule_ends[k][1] for k in caps])[:, :3]
-            radius = self._capsule_radius
-            closest = obj.segments_min_signed_distance(p0, p1, radius - tol.penetration)
-            for j in np.flatnonzero(closest < radius - tol.penetration):
-                depth = float(radius[j] - closest[j] - tol.penetration)
-                violations.append(Violation("penetration", shapes[caps[j]].name, depth))
+            radius, threshold = self._capsule_radius, self._capsule_threshold
+            closest = obj.segments_min_signed_distance(p0, p1, threshold)
+            for j in np.flatnonzero(closest < threshold):
+                kind = "penetration" if closest[j] < radius[j] else "clearance"
+                size = float(threshold[j] - closest[j])
+                violations.append(Violation(kind, shapes[caps[j]].name, size))
         for k in self._other_link_shapes:
             sh, pose = shapes[k], poses[k]
             self._dres.clear()
             tf = coal.Transform3s(pose[:3, :3], pose[:3, 3])
             d = coal.distance(self._bvh, self._eye, sh.geometry, tf, self._dreq, self._dres)
             if d > 0:  # apart from the surface, but possibly entirely inside: test its centre
-                depth = max(0.0, -obj.signed_distance(pose[:3, 3][None])[0])
+                centre = obj.signed_distance(pose[:3, 3][None])[0]
+                gap = d if centre > 0 else centre
             elif isinstance(sh.geometry, coal.Box):
                 pts = (self._box_samples * np.asarray(sh.geometry.halfSide)) @ pose[:3, :3].T
-                depth = max(0.0, float(-obj.signed_distance(pts + pose[:3, 3]).min()))
+                gap = min(0.0, float(obj.signed_distance(pts + pose[:3, 3]).min()))
             else:
-                depth = -d
-            if depth > tol.penetration:
-                violations.append(Violation("penetration", sh.name, float(depth - tol.penetration)))
+                gap = d
+            required = self._required_gap[k]
+            if gap < required:
+                kind = "penetration" if gap < 0 else "clearance"
+                violations.append(Violation(kind, sh.name, float(required - gap)))
         return violations
 
     def _finger_collisions(self, poses: np.ndarray) -> list[Violation]:

@@ -111,6 +111,15 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
         config.objective.kind, config.objective.rho_weight, config.objective.isotropy_weight
     )
     f = config.feasibility
+    planner = None
+    if f.squeeze:
+        from .plan import GraspPlanner
+        from .sim.validator import joint_stiffness_vector, settings_from_config
+
+        vs = settings_from_config(config)
+        planner = GraspPlanner(
+            hand, obj, config.contact.mu, joint_stiffness_vector(hand, vs.scene), vs.squeeze
+        )
     evaluator = GraspEvaluator(
         hand,
         obj,
@@ -119,9 +128,16 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
         mu=config.contact.mu,
         num_edges=config.contact.num_edges,
         torque_scale=config.contact.torque_scale,
-        tolerances=Tolerances(f.contact_tolerance, f.penetration_tolerance, f.finger_collisions),
+        tolerances=Tolerances(
+            f.contact_tolerance,
+            f.penetration_tolerance,
+            f.finger_collisions,
+            f.link_clearance,
+            f.force_closure_tolerance,
+        ),
         palm_range=config.optimizer.palm_range,
         threads=config.threads,
+        planner=planner,
     )
     return RunSetup(config, hand, obj, chart, evaluator)
 
@@ -285,17 +301,24 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         final = ev.evaluate(result.x)
         if final.quality < seed.result.quality:  # cannot happen with an elitist swarm
             final = seed.result
+        final, validation, plan = validate_final(setup, result, final)
         record = {
             **base_record,
             "status": result.status,
             "initial": grasp_record(setup, seed.result),
-            "final": grasp_record(setup, final),
+            "final": {**grasp_record(setup, final), "plan": plan},
             "evaluations": result.evaluations,
             "optimizer_info": result.info,
             "seed_evaluations": seed.evaluations,
             "optimizer_wall_time_s": result.wall_time_s,
             "wall_time_s": time.perf_counter() - start,
         }
+        if validation is not None:
+            record["validation"] = {
+                k: validation[k]
+                for k in ("holds", "directions_held", "settle_rotation_deg", "candidates")
+            }
+            write_json_atomic(out_dir / "validation.json", validation)
         write_text_atomic(out_dir / "history.csv", _history_csv(result.history))
         write_json_atomic(out_dir / "result.json", record)
         if config.output.figures:
@@ -303,6 +326,79 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         return RunOutcome(result.status, out_dir, record)
     finally:
         ev.close()
+
+
+def _distinct_candidates(ev: GraspEvaluator, result: OptimizationResult, k: int) -> list:
+    """The run's best grasp and up to k - 1 more distinct feasible particles, best first."""
+    span = ev.upper - ev.lower
+    chosen = [result.x]
+    if result.swarm_x is None or k <= 1:
+        return chosen
+    for j in np.argsort(-result.swarm_quality):
+        if len(chosen) >= k or result.swarm_quality[j] < ev.floor:
+            break
+        x = result.swarm_x[j]
+        if all(np.abs((x - y) / span).max() > 0.02 for y in chosen):
+            chosen.append(x)
+    return chosen
+
+
+def validate_final(setup: RunSetup, result: OptimizationResult, final: EvaluationResult):
+    """Plan the final grasp and, when validation is enabled, simulate it.
+
+    With ``validation.candidates`` k > 1 the best k distinct feasible particles are simulated
+    and the best-scored one that holds becomes the final grasp (the best-scored one when none
+    does). Returns (final, validation.json dict or None, the final's plan record).
+    """
+    from .validation import make_validator, plan_record, validation_record
+
+    config = setup.config
+    if not config.validation.enabled:
+        from .plan import GraspPlanner
+        from .sim.validator import joint_stiffness_vector, settings_from_config
+
+        vs = settings_from_config(config)
+        planner = GraspPlanner(
+            setup.hand,
+            setup.object,
+            config.contact.mu,
+            joint_stiffness_vector(setup.hand, vs.scene),
+            vs.squeeze,
+        )
+        plan = planner.plan(
+            final.q,
+            final.palm,
+            [c.point for c in final.contacts],
+            [c.normal for c in final.contacts],
+        )
+        return final, None, plan_record(setup.hand, plan)
+    validator = make_validator(config, setup.hand, setup.object)
+    tried = []
+    chosen = None
+    for x in _distinct_candidates(setup.evaluator, result, config.validation.candidates):
+        candidate = setup.evaluator.evaluate(x) if x is not result.x else final
+        if not candidate.feasible and tried:
+            continue
+        plan, outcome = validator.validate(
+            candidate.q,
+            candidate.palm,
+            np.array([c.point for c in candidate.contacts]),
+            np.array([c.normal for c in candidate.contacts]),
+        )
+        tried.append(
+            {
+                "quality": candidate.quality,
+                "holds": outcome.holds,
+                "directions_held": outcome.directions_held,
+            }
+        )
+        if chosen is None or (outcome.holds and not chosen[2].holds):
+            chosen = (candidate, plan, outcome)
+        if outcome.holds:
+            break
+    candidate, plan, outcome = chosen
+    record = {**validation_record(outcome, plan, setup.hand), "candidates": tried}
+    return candidate, record, plan_record(setup.hand, plan)
 
 
 def make_refiner(ev: GraspEvaluator, opt):

@@ -2,19 +2,23 @@
 
 The squeeze follows the quasi-static model that SynGrasp uses for grasp forces: with the object
 rigid and every joint a position servo of stiffness k_j [N m/rad], a joint target offset dq gives
-the joint torques tau = K dq, and at rest the fingertips press on the object with contact forces
-f whose joint-space image is tau = J^T f (J the (3F, nv) contact-point Jacobian, object axes).
-The squeeze chooses the forces first, as a small linear programme, and then the offsets:
+the joint torques tau = K_q dq, and at rest the fingertips press on the object with contact
+forces f whose joint-space image is tau = J^T f (J the (3F, nv) contact-point Jacobian, object
+axes). Seen at the contacts the servos are springs K = (J K_q^-1 J^T)^+, so an external wrench w
+moves the object by u = -(G K G^T)^-1 w and adds df(w) = K G^T u to the contact forces
+(:func:`load_responses`). The squeeze chooses the forces first, as a small linear programme
+over f (3F,), and then the offsets:
 
-    find  alpha >= 0 (F x m pyramid coefficients),  f_i = sum_j alpha_ij e_ij
-    min   sum alpha                         (the least total normal force)
-    s.t.  G f = 0                           (the forces balance: no net wrench on the object)
-          sum_j alpha_ij >= f_n             (every finger presses with at least f_n [N])
-          e_ij in a pyramid of mu (1 - margin)   (inside the friction cones with a margin)
+    min   sum_i f_i . d_i                     (the least total normal force; d_i inward)
+    s.t.  G f = 0                             (the forces balance: no net wrench)
+          f_i . d_i >= f_n                    (every finger presses with at least f_n [N])
+          f_i and f_i + df_i(w_k) inside pyramids of mu (1 - margin), for the six test loads
+              w_k = +-test_force along x, y, z  (the grasp resists the validation's pushes)
           |tau| <= effort,  lo <= q + tau / k <= hi   (torque and joint limits)
 
-and squeeze = grasp + K^-1 J^T f. A grasp without such forces has no balancing squeeze
-(``SqueezeError``, or ``GraspPlan.status = "no_squeeze"``). The pre-grasp opens each finger by
+and squeeze = grasp + K_q^-1 J^T f. A grasp without such forces, or so compliant that a test
+load turns it by more than ``max_rotation_deg``, has no balancing squeeze
+(``GraspPlan.status = "no_squeeze"``; a feasibility violation when ``feasibility.squeeze``). The pre-grasp opens each finger by
 moving its contact point out along the surface normal (dq = J_i^+ n_i steps, within the joint
 limits) until every shape of the finger is ``clearance`` away from the object.
 See ``docs/validation.md``.
@@ -35,10 +39,6 @@ from .objects import GraspObject
 from .spatial import PalmPose
 
 
-class SqueezeError(PinograspError):
-    """No balancing squeeze exists for a grasp."""
-
-
 @dataclass(frozen=True)
 class SqueezeSettings:
     """How the squeeze is chosen.
@@ -48,12 +48,18 @@ class SqueezeSettings:
         cone_margin: the forces stay inside pyramids of mu * (1 - cone_margin).
         num_edges: edges of those pyramids.
         pregrasp_clearance: [m] how far the pre-grasp keeps every finger shape from the object.
+        test_force: [N] the squeeze must keep every contact inside its cone under this force on
+            the object along +-x, +-y, +-z (the validation's test loads; 0: not required).
+        max_rotation_deg: [deg] the test loads may turn the object by at most this much in the
+            quasi-static model (a grasp too compliant for that has no squeeze).
     """
 
-    normal_force: float = 3.0
+    normal_force: float = 2.0
     cone_margin: float = 0.25
     num_edges: int = 8
     pregrasp_clearance: float = 0.01
+    test_force: float = 9.81
+    max_rotation_deg: float = 7.5
 
 
 @dataclass(frozen=True)
@@ -77,9 +83,7 @@ class GraspPlan:
     pregrasp_clear: bool
 
 
-def contact_jacobians(
-    hand: Hand, q: np.ndarray, palm: PalmPose, normals: np.ndarray
-) -> np.ndarray:
+def contact_jacobians(hand: Hand, q: np.ndarray, palm: PalmPose, normals: np.ndarray) -> np.ndarray:
     """(F, 3, nv) Jacobians of the contact points (fixed on the distal links at c - r n), object
     axes: J = R (J_v + r [n_P]x J_w), with palm-frame normals n_P."""
     model = hand.model
@@ -97,7 +101,86 @@ def contact_jacobians(
     return out
 
 
-def balancing_forces(
+def pyramid_faces(normals: np.ndarray, mu: float, num_edges: int) -> np.ndarray:
+    """Inequality form of the m-edge friction pyramids: (F, m, 3) rows A with A f >= 0.
+
+    The pyramid of :func:`~pinograsp.contact.friction_pyramid` (edge j at angle 2 pi j / m in
+    the tangent plane (t1, t2), inward normal d) is the set of f with, for every face j,
+    mu cos(pi/m) (f . d) - cos(phi_j) (f . t1) - sin(phi_j) (f . t2) >= 0, phi_j = (2 j + 1) pi/m.
+    """
+    edges = friction_pyramid(normals, 0.0, 1)[:, 0]  # (F, 3): d
+    d = edges
+    a = np.where(np.abs(d[:, :1]) >= 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    t1 = np.cross(d, a)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t2 = np.cross(d, t1)
+    m = int(num_edges)
+    phi = (2 * np.arange(m) + 1) * np.pi / m
+    c, s_ = np.cos(phi)[None, :, None], np.sin(phi)[None, :, None]
+    return mu * np.cos(np.pi / m) * d[:, None, :] - c * t1[:, None, :] - s_ * t2[:, None, :]
+
+
+def test_wrenches(force: float) -> np.ndarray:
+    """(6, 6) the validation's external wrenches on the object: force along +-x, +-y, +-z
+    through the COM, no moment."""
+    W = np.zeros((6, 6))
+    for k, axis in enumerate((0, 0, 1, 1, 2, 2)):
+        W[k, axis] = force if k % 2 == 0 else -force
+    return W
+
+
+def load_responses(
+    points: np.ndarray, J: np.ndarray, stiffness: np.ndarray, wrenches: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Quasi-static response of the contact forces to external wrenches (SynGrasp's model).
+
+    The fingertips are springs of stiffness K = (J K_q^-1 J^T)^+ (3F, 3F) (the joint servos
+    seen at the contacts; the contacts themselves rigid). An external wrench w on the object
+    displaces it by u = -(G K G^T)^-1 w and changes the contact forces by df = K G^T u, which
+    balances w (G df = -w).
+
+    Args:
+        points: (F, 3) [m] contact points (object frame, origin at the COM).
+        J: (F, 3, nv) contact-point Jacobians (object axes).
+        stiffness: (nv,) [N m/rad] joint stiffnesses.
+        wrenches: (S, 6) external wrenches [N, N m].
+
+    Returns:
+        df (S, F, 3) [N] and u (S, 6) [m, rad], or ``None`` when the fingers' stiffness does not
+        restrain every motion of the object (G K G^T singular).
+    """
+    F = len(points)
+    Jflat = J.reshape(3 * F, -1)
+    compliance = Jflat @ (Jflat.T / stiffness[:, None])
+    K = np.linalg.pinv(compliance, rcond=1e-10, hermitian=True)
+    G = grasp_matrix(points, 1.0)
+    GKG = G @ K @ G.T
+    sv = np.linalg.svd(GKG, compute_uv=False)
+    if sv[-1] <= 1e-9 * sv[0]:
+        return None
+    u = -np.linalg.solve(GKG, wrenches.T).T  # (S, 6)
+    df = (K @ G.T @ u.T).T.reshape(len(wrenches), F, 3)
+    return df, u
+
+
+@dataclass(frozen=True)
+class SqueezeProblem:
+    """The squeeze's linear constraints on the contact forces f (3F,) of one grasp.
+
+    ``A_ub f + t * B_ub <= b_ub`` and ``A_eq f = 0`` with t in [0, t_max] the fraction of the
+    test loads the forces must resist (``B_ub`` is zero on the rows that do not involve them).
+    """
+
+    A_ub: np.ndarray
+    B_ub: np.ndarray
+    b_ub: np.ndarray
+    A_eq: np.ndarray
+    cost: np.ndarray  # (3F,) the total normal force is cost @ f
+    t_max: float
+    J: np.ndarray  # (3F, nv)
+
+
+def squeeze_problem(
     points: np.ndarray,
     normals: np.ndarray,
     J: np.ndarray,
@@ -109,8 +192,8 @@ def balancing_forces(
     effort: np.ndarray,
     settings: SqueezeSettings,
     torque_scale: float = 1.0,
-) -> tuple[np.ndarray, np.ndarray] | None:
-    """The squeeze's linear programme (module docstring).
+) -> SqueezeProblem | None:
+    """Build the squeeze's linear programme (module docstring).
 
     Args:
         points, normals: (F, 3) contact points [m] and outward unit normals, object frame.
@@ -119,44 +202,90 @@ def balancing_forces(
         stiffness: (nv,) [N m/rad] joint stiffnesses.
         q, lower, upper: (nv,) grasp joint positions and limits.
         effort: (nv,) [N m] torque limits (inf: none).
-        settings: force level, cone margin and pyramid.
+        settings: force level, cone margin, pyramid and test force.
         torque_scale: [m] scales the moment rows of G (conditioning only).
 
     Returns:
-        forces (F, 3) [N] and torques (nv,) [N m], or ``None`` when no such forces exist.
+        the problem, or ``None`` when the test loads cannot be resisted at all (the fingers'
+        stiffness leaves a motion of the object unrestrained).
     """
-    F, m = len(points), int(settings.num_edges)
-    edges = friction_pyramid(normals, mu * (1.0 - settings.cone_margin), m)  # (F, m, 3)
-    # alpha -> f: block-diagonal (3F, F m)
-    E = np.zeros((3 * F, F * m))
+    F = len(points)
+    faces = pyramid_faces(normals, mu * (1.0 - settings.cone_margin), settings.num_edges)
+    m = faces.shape[1]
+    A_cone = np.zeros((F * m, 3 * F))
     for i in range(F):
-        E[3 * i : 3 * i + 3, i * m : (i + 1) * m] = edges[i].T
-    G = grasp_matrix(points, torque_scale)
+        A_cone[i * m : (i + 1) * m, 3 * i : 3 * i + 3] = -faces[i]
+    inward = -np.asarray(normals, float)
+    A_normal = np.zeros((F, 3 * F))
+    for i in range(F):
+        A_normal[i, 3 * i : 3 * i + 3] = -inward[i]
     Jflat = J.reshape(3 * F, -1)
-    M = Jflat.T @ E  # alpha -> joint torques (nv, F m)
-    normal_rows = np.zeros((F, F * m))
-    for i in range(F):
-        normal_rows[i, i * m : (i + 1) * m] = -1.0
     tau_hi = np.minimum(effort, stiffness * (upper - q))
     tau_lo = np.maximum(-effort, -stiffness * (q - lower))
-    used = np.abs(M).sum(axis=1) > 0  # joints that no contact loads (e.g. outside the fingers)
-    A_ub = np.vstack([normal_rows, M[used], -M[used]])
-    b_ub = np.concatenate(
-        [np.full(F, -settings.normal_force), tau_hi[used], -tau_lo[used]]
+    used = np.abs(Jflat).sum(axis=0) > 0  # joints that no contact loads
+    rows = [A_cone, A_normal, Jflat.T[used], -Jflat.T[used]]
+    rhs = [np.zeros(F * m), np.full(F, -settings.normal_force), tau_hi[used], -tau_lo[used]]
+    shifts = [np.zeros(len(r)) for r in rows]
+    t_max = 1.0
+    if settings.test_force > 0:
+        # f + t df(w_k) inside the cones for every test load: -A f - t A df <= 0
+        response = load_responses(points, J, stiffness, test_wrenches(settings.test_force))
+        if response is None:
+            return None
+        df, u = response
+        turn = float(np.linalg.norm(u[:, 3:], axis=1).max())
+        if turn > 0:
+            t_max = min(1.0, np.radians(settings.max_rotation_deg) / turn)
+        for d in df:
+            rows.append(A_cone)
+            rhs.append(np.zeros(F * m))
+            shifts.append(A_cone @ d.ravel())
+    return SqueezeProblem(
+        A_ub=np.vstack(rows),
+        B_ub=np.concatenate(shifts),
+        b_ub=np.concatenate(rhs),
+        A_eq=grasp_matrix(points, torque_scale),
+        cost=inward.ravel(),
+        t_max=t_max,
+        J=Jflat,
     )
+
+
+def resisted_fraction(problem: SqueezeProblem | None) -> float:
+    """The largest fraction t in [0, 1] of the test loads that some squeeze resists (0 when
+    no squeeze exists even without loads); the grasp has a squeeze when it is 1."""
+    if problem is None:
+        return 0.0
+    n = problem.A_ub.shape[1]
     res = linprog(
-        np.ones(F * m),
-        A_ub=A_ub,
-        b_ub=b_ub,
-        A_eq=G @ E,
-        b_eq=np.zeros(6),
-        bounds=(0, None),
+        np.concatenate([np.zeros(n), [-1.0]]),
+        A_ub=np.hstack([problem.A_ub, problem.B_ub[:, None]]),
+        b_ub=problem.b_ub,
+        A_eq=np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))]),
+        b_eq=np.zeros(len(problem.A_eq)),
+        bounds=[(None, None)] * n + [(0.0, problem.t_max)],
+        method="highs",
+    )
+    return float(res.x[-1]) if res.status == 0 else 0.0
+
+
+def least_squeeze(problem: SqueezeProblem | None) -> tuple[np.ndarray, np.ndarray] | None:
+    """Forces (3F,) [N] and torques (nv,) [N m] of the least squeeze that resists the whole
+    test loads, or ``None``."""
+    if problem is None or problem.t_max < 1.0:
+        return None
+    res = linprog(
+        problem.cost,
+        A_ub=problem.A_ub,
+        b_ub=problem.b_ub - problem.B_ub,
+        A_eq=problem.A_eq,
+        b_eq=np.zeros(len(problem.A_eq)),
+        bounds=(None, None),
         method="highs",
     )
     if res.status != 0:
         return None
-    alpha = res.x
-    return (E @ alpha).reshape(F, 3), M @ alpha
+    return res.x, problem.J.T @ res.x
 
 
 class GraspPlanner:
@@ -188,15 +317,14 @@ class GraspPlanner:
             np.asarray(hand.model.effortLimit) > 0, np.asarray(hand.model.effortLimit), np.inf
         )
 
-    def squeeze(
-        self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(squeeze q, forces (F, 3) [N], torques (nv,) [N m]), or ``None`` without a squeeze."""
-        J = contact_jacobians(self.hand, q, palm, normals)
-        out = balancing_forces(
+    def problem(
+        self, q: np.ndarray, points: np.ndarray, normals: np.ndarray, J: np.ndarray
+    ) -> SqueezeProblem | None:
+        """The squeeze LP of a grasp, J (F, 3, nv) its contact-point Jacobians (object axes)."""
+        return squeeze_problem(
             np.asarray(points, float),
             np.asarray(normals, float),
-            J,
+            np.asarray(J, float),
             self.mu,
             self.stiffness,
             np.asarray(q, float),
@@ -206,10 +334,21 @@ class GraspPlanner:
             self.settings,
             torque_scale=self.object.max_radius,
         )
+
+    def resisted_fraction(self, q, points, normals, J) -> float:
+        """:func:`resisted_fraction` of a grasp (1: it has a squeeze)."""
+        return resisted_fraction(self.problem(q, points, normals, J))
+
+    def squeeze(
+        self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(squeeze q, forces (F, 3) [N], torques (nv,) [N m]), or ``None`` without a squeeze."""
+        J = contact_jacobians(self.hand, q, palm, normals)
+        out = least_squeeze(self.problem(q, points, normals, J))
         if out is None:
             return None
         forces, torques = out
-        return np.asarray(q, float) + torques / self.stiffness, forces, torques
+        return np.asarray(q, float) + torques / self.stiffness, forces.reshape(-1, 3), torques
 
     def finger_clearances(self, q: np.ndarray, palm: PalmPose) -> np.ndarray:
         """(F,) [m] the smallest signed distance of each finger's shapes from the object."""

@@ -44,6 +44,8 @@ RUNS_COLUMNS = [
     "evaluations",
     "wall_time_s",
     "status",
+    "holds",
+    "directions_held",
 ]
 
 
@@ -161,7 +163,12 @@ def _row(record: dict) -> dict:
         "wall_time_s": record["wall_time_s"],
         "status": record["status"],
         "error": record.get("error", ""),
+        "holds": "",
+        "directions_held": "",
     }
+    validation = record.get("validation")
+    if isinstance(validation, dict) and "holds" in validation:
+        row.update(holds=bool(validation["holds"]), directions_held=validation["directions_held"])
     final = record.get("final")
     if final is not None:
         row.update(
@@ -230,6 +237,29 @@ def run_study(
     return rows
 
 
+def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
+    """Validate every finished run of a study directory that has no validation yet; rewrite
+    runs.csv and summary.md with the simulated success. Returns the rows."""
+    from .experiments import write_json_atomic, write_text_atomic
+    from .validation import RunRecordError, validate_run_dir
+
+    out_dir = Path(out_dir)
+    runs_dir = out_dir / "runs"
+    if not runs_dir.is_dir():
+        raise RunRecordError(f"{out_dir} has no runs/ directory: not a pinograsp study")
+    rows = []
+    for run_dir in sorted(p for p in runs_dir.iterdir() if (p / "result.json").is_file()):
+        record = json.loads((run_dir / "result.json").read_text())
+        if "final" in record and "validation" not in record:
+            out = validate_run_dir(run_dir, base_dir)
+            record["validation"] = {k: out[k] for k in ("holds", "directions_held")}
+            write_json_atomic(run_dir / "result.json", record)
+        rows.append(_row(record))
+    write_runs_csv(out_dir / "runs.csv", rows)
+    write_text_atomic(out_dir / "summary.md", summary_markdown(rows))
+    return rows
+
+
 def write_runs_csv(path: Path, rows: list[dict]) -> None:
     from .experiments import write_text_atomic
 
@@ -256,9 +286,9 @@ def summary_markdown(rows: list[dict]) -> str:
     out = [
         "# Study summary",
         "",
-        "| hand | object | method | runs | failed | success | median Q | IQR Q "
+        "| hand | object | method | runs | failed | success | holds (sim) | median Q | IQR Q "
         "| median wall time [s] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
@@ -273,11 +303,16 @@ def summary_markdown(rows: list[dict]) -> str:
         else:
             median = iqr = "n/a"
         wall = np.median([r["wall_time_s"] for r in rs])
+        validated = [r for r in rs if r.get("holds", "") != ""]
+        holds = f"{sum(bool(r['holds']) for r in validated)}/{len(rs)}" if validated else "n/a"
         out.append(
-            f"| {hand} | {obj} | {method} | {len(rs)} | {failed} | {ok:.0%} | {median} | {iqr} "
-            f"| {wall:.1f} |"
+            f"| {hand} | {obj} | {method} | {len(rs)} | {failed} | {ok:.0%} | {holds} | {median} "
+            f"| {iqr} | {wall:.1f} |"
         )
     out += [
+        "",
+        "holds (sim): final grasps that hold in all six directions of the MuJoCo validation, of",
+        "all runs (a failed or unvalidated run counts against it).",
         "",
         "Paired Wilcoxon signed-rank tests on the final quality (pairs: same hand, object, seed,",
         "both runs finished):",

@@ -52,15 +52,15 @@ class SceneSettings:
         contact_solimp: MuJoCo's impedance (d0, dwidth, width [m]) of those contacts.
     """
 
-    stiffness: float | dict[str, float] = 10.0
-    default_stiffness: float = 10.0
+    stiffness: float | dict[str, float] = 40.0
+    default_stiffness: float = 40.0
     damping_ratio: float = 0.05
     friction: float = 0.4
     object_mass: float = 0.1
-    timestep: float = 0.002
+    timestep: float = 0.001
     impratio: float = 10.0
-    contact_solref: tuple[float, float] = (0.004, 1.0)
-    contact_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
+    contact_solref: tuple[float, float] = (0.002, 1.0)
+    contact_solimp: tuple[float, float, float] = (0.99, 0.999, 0.001)
 
     def joint_stiffness(self, name: str) -> float:
         if isinstance(self.stiffness, dict):

@@ -86,3 +86,40 @@ def validator_for(
             _CACHE.clear()
         _CACHE[key] = GraspValidator(hand, obj, settings)
     return _CACHE[key]
+
+
+def settings_from_config(config) -> ValidatorSettings:
+    """The :class:`ValidatorSettings` of a :class:`~pinograsp.config.RunConfig`."""
+    v, sq = config.validation, config.squeeze
+    stiffness = dict(sq.stiffness) if isinstance(sq.stiffness, dict) else float(sq.stiffness)
+    return ValidatorSettings(
+        scene=SceneSettings(
+            stiffness=stiffness,
+            default_stiffness=sq.default_stiffness,
+            damping_ratio=v.damping_ratio,
+            friction=config.contact.mu if v.friction is None else v.friction,
+            object_mass=v.object_mass,
+            timestep=v.timestep,
+            contact_solref=tuple(v.contact_solref),
+            contact_solimp=tuple(v.contact_solimp),
+        ),
+        protocol=ProtocolSettings(
+            approach_time=v.approach_time,
+            squeeze_time=v.squeeze_time,
+            settle_time=v.settle_time,
+            force_time=v.force_time,
+            force_scale=v.force_scale,
+            translation_threshold=v.translation_threshold,
+            rotation_threshold=v.rotation_threshold,
+        ),
+        squeeze=SqueezeSettings(
+            normal_force=sq.normal_force,
+            cone_margin=sq.cone_margin,
+            num_edges=config.contact.num_edges,
+            pregrasp_clearance=sq.pregrasp_clearance,
+            test_force=v.force_scale * v.object_mass * 9.81 if sq.resist_test_loads else 0.0,
+            max_rotation_deg=sq.max_rotation_deg,
+        ),
+        decomposition=v.decomposition,
+        decomposition_threshold=v.decomposition_threshold,
+    )

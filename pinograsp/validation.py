@@ -1,0 +1,106 @@
+"""Validation of runs: plan and simulate a run's grasps, write ``validation.json``.
+
+Used by ``pinograsp run`` (the final grasp, unless ``validation.enabled`` is false) and by
+``pinograsp validate RUN_DIR|STUDY_DIR``. A run's plan (pre-grasp, grasp and squeeze joint
+positions by name, planned forces) goes into ``result.json``'s ``final.plan``; the simulation's
+outcome into ``validation.json`` and a short ``validation`` entry of ``result.json``.
+See ``docs/validation.md``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import PinograspError
+from .hands import Hand
+from .objects import GraspObject
+from .plan import GraspPlan
+from .sim.protocol import ValidationResult
+from .sim.validator import GraspValidator, settings_from_config, validator_for
+from .spatial import PalmPose
+
+
+class RunRecordError(PinograspError):
+    """A run directory that cannot be validated (no final grasp, a failed run, bad files)."""
+
+
+def plan_record(hand: Hand, plan: GraspPlan) -> dict:
+    """The ``plan`` entry of a grasp in result.json."""
+    return {
+        "status": plan.status,
+        "pregrasp_clear": plan.pregrasp_clear,
+        "pregrasp": hand.joint_positions(plan.pregrasp),
+        "grasp": hand.joint_positions(plan.grasp),
+        "squeeze": hand.joint_positions(plan.squeeze),
+        "forces_n": plan.forces.tolist(),
+        "joint_torques_nm": plan.torques.tolist(),
+    }
+
+
+def grasp_from_record(hand: Hand, grasp: dict):
+    """(q (nq,), palm, points (F, 3), normals (F, 3)) of a result.json grasp entry."""
+    try:
+        palm = PalmPose.from_quaternion_xyzw(
+            grasp["palm_pose"]["position"], grasp["palm_pose"]["quaternion_xyzw"]
+        )
+        q = hand.q_from_joint_positions(grasp["joint_positions"])
+        points = np.array([c["point"] for c in grasp["contacts"]], float)
+        normals = np.array([c["normal"] for c in grasp["contacts"]], float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise RunRecordError(f"the grasp record is incomplete or malformed: {exc!r}") from exc
+    return q, palm, points, normals
+
+
+def validate_grasp(
+    validator: GraspValidator, hand: Hand, grasp: dict
+) -> tuple[GraspPlan, ValidationResult]:
+    q, palm, points, normals = grasp_from_record(hand, grasp)
+    return validator.validate(q, palm, points, normals)
+
+
+def validation_record(result: ValidationResult, plan: GraspPlan, hand: Hand) -> dict:
+    return {**result.to_dict(), "plan": plan_record(hand, plan)}
+
+
+def make_validator(config, hand: Hand, obj: GraspObject) -> GraspValidator:
+    return validator_for(hand, obj, settings_from_config(config))
+
+
+def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
+    """Validate the final grasp of a finished run; writes and returns ``validation.json``.
+
+    Raises:
+        RunRecordError: no result.json or config.yaml, a run that failed or holds no final grasp.
+    """
+    from .config import read_yaml, validate_run_config
+    from .experiments import build_setup, write_json_atomic
+
+    run_dir = Path(run_dir)
+    result_path = run_dir / "result.json"
+    if not result_path.is_file():
+        raise RunRecordError(f"{run_dir} has no result.json: not a pinograsp run directory")
+    try:
+        record = json.loads(result_path.read_text())
+    except (OSError, ValueError) as exc:
+        raise RunRecordError(f"{result_path} is not readable JSON: {exc}") from exc
+    if not isinstance(record, dict):
+        raise RunRecordError(f"{result_path} does not hold a run record")
+    if "final" not in record:
+        raise RunRecordError(
+            f"{run_dir} holds no final grasp (status {record.get('status', 'unknown')}"
+            + (f": {record['error']}" if record.get("error") else "")
+            + ")"
+        )
+    config = validate_run_config(read_yaml(run_dir / "config.yaml"))
+    setup = build_setup(config, base_dir)
+    try:
+        validator = make_validator(config, setup.hand, setup.object)
+        plan, result = validate_grasp(validator, setup.hand, record["final"])
+    finally:
+        setup.evaluator.close()
+    out = validation_record(result, plan, setup.hand)
+    write_json_atomic(run_dir / "validation.json", out)
+    return out
