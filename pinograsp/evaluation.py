@@ -383,22 +383,20 @@ class GraspEvaluator:
             fc[k] = eps[k] > self.tolerances.force_closure * scale
         eps = np.where(fc, eps, 0.0)
         squeeze_ok = np.ones(n, dtype=bool)
-        resisted = np.zeros(n)  # the fraction of the test loads a squeeze resists
+        shortfall = np.zeros(n)  # [N] how far the best squeeze's forces leave the cones
         if self.planner is not None:
             for k in np.flatnonzero(kin_ok & fc):
                 J_O = np.einsum("ij,fjv->fiv", rotations[k], J_contact[k])
-                resisted[k] = self.planner.resisted_fraction(q[k], p[k], nrm[k], J_O)
-                squeeze_ok[k] = resisted[k] >= 1.0 - 1e-9
+                shortfall[k] = self.planner.shortfall(q[k], p[k], nrm[k], J_O)
+                squeeze_ok[k] = shortfall[k] <= 1e-6
         t5 = time.perf_counter()
         feasible = kin_ok & fc & squeeze_ok
         objective = np.where(kin_ok, self.objective(eps, nc), np.nan)
-        # a force-closure grasp without a full squeeze ranks above one that is not force
-        # closure: floor - 1 + 0.5 * (the fraction of the test loads it resists)
-        quality = np.where(
-            feasible,
-            objective,
-            self.floor - 1.0 - 1000.0 * violation + 0.5 * np.where(squeeze_ok, 0.0, resisted),
-        )
+        # a force-closure grasp without a squeeze ranks above one that is not force closure:
+        # floor - 1 + 0.5 / (1 + shortfall / 1 N), closer to the floor as the shortfall shrinks
+        with np.errstate(divide="ignore"):
+            near = np.where(squeeze_ok, 0.0, 0.5 / (1.0 + shortfall))
+        quality = np.where(feasible, objective, self.floor - 1.0 - 1000.0 * violation + near)
         timings = {
             "chart": t1 - t0,
             "ik": t2 - t1,

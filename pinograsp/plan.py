@@ -178,6 +178,8 @@ class SqueezeProblem:
     cost: np.ndarray  # (3F,) the total normal force is cost @ f
     t_max: float
     J: np.ndarray  # (3F, nv)
+    cone_rows: np.ndarray  # (rows,) bool: the friction-cone rows (with or without a load)
+    test_force: float = 0.0
 
 
 def squeeze_problem(
@@ -226,6 +228,7 @@ def squeeze_problem(
     rows = [A_cone, A_normal, Jflat.T[used], -Jflat.T[used]]
     rhs = [np.zeros(F * m), np.full(F, -settings.normal_force), tau_hi[used], -tau_lo[used]]
     shifts = [np.zeros(len(r)) for r in rows]
+    cone = [np.ones(F * m, bool)] + [np.zeros(len(r), bool) for r in rows[1:]]
     t_max = 1.0
     if settings.test_force > 0:
         # f + t df(w_k) inside the cones for every test load: -A f - t A df <= 0
@@ -240,6 +243,7 @@ def squeeze_problem(
             rows.append(A_cone)
             rhs.append(np.zeros(F * m))
             shifts.append(A_cone @ d.ravel())
+            cone.append(np.ones(F * m, bool))
     return SqueezeProblem(
         A_ub=np.vstack(rows),
         B_ub=np.concatenate(shifts),
@@ -248,25 +252,35 @@ def squeeze_problem(
         cost=inward.ravel(),
         t_max=t_max,
         J=Jflat,
+        cone_rows=np.concatenate(cone),
+        test_force=float(settings.test_force),
     )
 
 
-def resisted_fraction(problem: SqueezeProblem | None) -> float:
-    """The largest fraction t in [0, 1] of the test loads that some squeeze resists (0 when
-    no squeeze exists even without loads); the grasp has a squeeze when it is 1."""
+def squeeze_shortfall(problem: SqueezeProblem | None) -> float:
+    """[N] how far the best forces stay outside the friction cones (0: the grasp has a squeeze).
+
+    A phase-1 programme: min sigma >= 0 such that every cone row holds up to sigma, with the
+    normal-force, torque and joint-limit rows and G f = 0 exact. A grasp whose test loads turn it
+    too far is checked at the share t_max of the loads it may take, and (1 - t_max) times the
+    test force is added. ``inf`` when no forces meet even the exact rows (or no response).
+    """
     if problem is None:
-        return 0.0
+        return float("inf")
     n = problem.A_ub.shape[1]
+    slack = -problem.cone_rows.astype(float)[:, None]
     res = linprog(
-        np.concatenate([np.zeros(n), [-1.0]]),
-        A_ub=np.hstack([problem.A_ub, problem.B_ub[:, None]]),
-        b_ub=problem.b_ub,
+        np.concatenate([np.zeros(n), [1.0]]),
+        A_ub=np.hstack([problem.A_ub, slack]),
+        b_ub=problem.b_ub - problem.t_max * problem.B_ub,
         A_eq=np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))]),
         b_eq=np.zeros(len(problem.A_eq)),
-        bounds=[(None, None)] * n + [(0.0, problem.t_max)],
+        bounds=[(None, None)] * n + [(0.0, None)],
         method="highs",
     )
-    return float(res.x[-1]) if res.status == 0 else 0.0
+    if res.status != 0:
+        return float("inf")
+    return float(max(res.x[-1], 0.0) + (1.0 - problem.t_max) * problem.test_force)
 
 
 def least_squeeze(problem: SqueezeProblem | None) -> tuple[np.ndarray, np.ndarray] | None:
@@ -335,9 +349,9 @@ class GraspPlanner:
             torque_scale=self.object.max_radius,
         )
 
-    def resisted_fraction(self, q, points, normals, J) -> float:
-        """:func:`resisted_fraction` of a grasp (1: it has a squeeze)."""
-        return resisted_fraction(self.problem(q, points, normals, J))
+    def shortfall(self, q, points, normals, J) -> float:
+        """:func:`squeeze_shortfall` [N] of a grasp (0: it has a squeeze)."""
+        return squeeze_shortfall(self.problem(q, points, normals, J))
 
     def squeeze(
         self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray

@@ -160,9 +160,17 @@ def find_seed_grasp(
         evaluations += 1
         if recent is None or full.quality[0] > recent[0]:
             recent = (float(full.quality[0]), X[k])
-        if pose % polish_every == 0 and recent is not None:
+        # a force-closure grasp that only lacks part of its squeeze (it scores above floor - 1,
+        # see evaluation) is close: polish it now rather than at the next polish_every
+        almost = full.quality[0] > evaluator.floor - 1.0
+        if (almost or pose % polish_every == 0) and recent is not None:
             x, quality, used, feasible = _polish(
-                evaluator, rng, recent[1], recent[0], polish_rounds, polish_population
+                evaluator,
+                rng,
+                recent[1],
+                recent[0],
+                2 * polish_rounds if almost else polish_rounds,
+                polish_population,
             )
             evaluations += used
             if feasible:
