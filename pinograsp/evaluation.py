@@ -165,11 +165,13 @@ def shape_distances(hand: Hand, obj: GraspObject, q: np.ndarray, palm: PalmPose)
             out[k] = obj.signed_distance(pose[:3, 3][None])[0] - g.radius
         elif isinstance(g, coal.Capsule):
             ends = pose[:3, :3] @ np.array([[0, 0, -g.halfLength], [0, 0, g.halfLength]]).T
-            p0, p1 = (ends.T + pose[:3, 3])
+            p0, p1 = ends.T + pose[:3, 3]
             out[k] = obj.segments_min_signed_distance(p0, p1, np.inf, exact=True)[0] - g.radius
         else:
             res.clear()
-            d = coal.distance(obj.bvh, eye, g, coal.Transform3s(pose[:3, :3], pose[:3, 3]), req, res)
+            d = coal.distance(
+                obj.bvh, eye, g, coal.Transform3s(pose[:3, :3], pose[:3, 3]), req, res
+            )
             if d > 0 and obj.signed_distance(pose[:3, 3][None])[0] > 0:
                 out[k] = d
             elif isinstance(g, coal.Box):
@@ -380,7 +382,7 @@ class GraspEvaluator:
         fc = np.zeros(n, dtype=bool)
         for k, W in zip(idx, wrench_sets, strict=True):
             scale = float(np.sqrt((W * W).sum(axis=1).max()))
-            fc[k] = eps[k] > self.tolerances.force_closure * scale
+            fc[k] = eps[k] > 0 and eps[k] > self.tolerances.force_closure * scale
         eps = np.where(fc, eps, 0.0)
         squeeze_ok = np.ones(n, dtype=bool)
         shortfall = np.zeros(n)  # [N] how far the best squeeze's forces leave the cones
@@ -433,6 +435,15 @@ class GraspEvaluator:
                 )
             )
         return results
+
+    def check_configuration(
+        self, q: np.ndarray, palm: PalmPose, normals: np.ndarray
+    ) -> list[Violation]:
+        """The contact, penetration, clearance and finger-collision checks of a hand
+        configuration ``q`` (nq,) at ``palm`` whose fingertips touch where the outward
+        ``normals`` (F, 3) point (object frame); IK and force closure are not part of it."""
+        J = np.zeros((self.n_fingers, 3, self.hand.model.nv))
+        return self._check(np.asarray(q, float), palm.position, palm.rotation, normals, J)
 
     def _check(
         self,

@@ -120,7 +120,7 @@ def pyramid_faces(normals: np.ndarray, mu: float, num_edges: int) -> np.ndarray:
     return mu * np.cos(np.pi / m) * d[:, None, :] - c * t1[:, None, :] - s_ * t2[:, None, :]
 
 
-def test_wrenches(force: float) -> np.ndarray:
+def validation_wrenches(force: float) -> np.ndarray:
     """(6, 6) the validation's external wrenches on the object: force along +-x, +-y, +-z
     through the COM, no moment."""
     W = np.zeros((6, 6))
@@ -146,8 +146,8 @@ def load_responses(
         wrenches: (S, 6) external wrenches [N, N m].
 
     Returns:
-        df (S, F, 3) [N] and u (S, 6) [m, rad], or ``None`` when the fingers' stiffness does not
-        restrain every motion of the object (G K G^T singular).
+        df (S, F, 3) [N] and u (S, 6) [m, rad], or ``None`` when a load acts along a motion of
+        the object that the fingers' stiffness does not restrain.
     """
     F = len(points)
     Jflat = J.reshape(3 * F, -1)
@@ -155,10 +155,12 @@ def load_responses(
     K = np.linalg.pinv(compliance, rcond=1e-10, hermitian=True)
     G = grasp_matrix(points, 1.0)
     GKG = G @ K @ G.T
-    sv = np.linalg.svd(GKG, compute_uv=False)
-    if sv[-1] <= 1e-9 * sv[0]:
+    # least-norm displacement; a load along an unrestrained motion (e.g. a torque about the axis
+    # of a two-finger pinch) has none, and the grasp cannot resist it
+    u = -(np.linalg.pinv(GKG, rcond=1e-9, hermitian=True) @ wrenches.T).T  # (S, 6)
+    residual = np.abs(u @ GKG.T + wrenches).max()
+    if residual > 1e-6 * max(np.abs(wrenches).max(), 1e-12):
         return None
-    u = -np.linalg.solve(GKG, wrenches.T).T  # (S, 6)
     df = (K @ G.T @ u.T).T.reshape(len(wrenches), F, 3)
     return df, u
 
@@ -232,7 +234,7 @@ def squeeze_problem(
     t_max = 1.0
     if settings.test_force > 0:
         # f + t df(w_k) inside the cones for every test load: -A f - t A df <= 0
-        response = load_responses(points, J, stiffness, test_wrenches(settings.test_force))
+        response = load_responses(points, J, stiffness, validation_wrenches(settings.test_force))
         if response is None:
             return None
         df, u = response

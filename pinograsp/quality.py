@@ -69,6 +69,54 @@ def epsilon_of_wrenches(W: np.ndarray) -> float:
     return -worst if worst < 0 else 0.0
 
 
+#: default force-closure tolerance, relative to the largest primitive wrench norm
+FORCE_CLOSURE_RTOL = 1e-6
+
+
+def force_closure_epsilon(W: np.ndarray, rtol: float = FORCE_CLOSURE_RTOL) -> float:
+    """epsilon of conv(W), or 0 when it does not exceed ``rtol`` times the largest ||w||.
+
+    qhull's joggled hull gives epsilon ~ 1e-11 where the origin lies on the hull's boundary
+    (a wrench set that only spans a half-space); those grasps are not force closure.
+    """
+    eps = epsilon_of_wrenches(W)
+    if eps <= 0:
+        return 0.0
+    scale = float(np.sqrt((W * W).sum(axis=1).max()))
+    return eps if eps > rtol * scale else 0.0
+
+
+def origin_strictly_inside(W: np.ndarray, tol: float = 1e-9) -> bool:
+    """An independent LP test of force closure: the origin is strictly inside conv(W).
+
+    True iff rank(W) = dim and some convex combination of all wrenches with every weight at
+    least t > tol sums to zero (max t s.t. sum l_i w_i = 0, sum l_i = 1, l_i >= t).
+    """
+    from scipy.optimize import linprog
+
+    n, dim = W.shape
+    if n <= dim or not _full_rank(W):
+        return False
+    c = np.zeros(n + 1)
+    c[-1] = -1.0
+    A_eq = np.zeros((dim + 1, n + 1))
+    A_eq[:dim, :n] = W.T
+    A_eq[dim, :n] = 1.0
+    b_eq = np.zeros(dim + 1)
+    b_eq[dim] = 1.0
+    A_ub = np.hstack([-np.eye(n), np.ones((n, 1))])  # t - l_i <= 0
+    res = linprog(
+        c,
+        A_ub=A_ub,
+        b_ub=np.zeros(n),
+        A_eq=A_eq,
+        b_eq=b_eq,
+        bounds=[(0, None)] * n + [(None, None)],
+        method="highs",
+    )
+    return res.status == 0 and -res.fun > tol
+
+
 def _hull_vertices(points: np.ndarray) -> np.ndarray:
     """Vertices of conv(points), computed in the affine span of the points (any dimension)."""
     centre = points.mean(axis=0)
@@ -131,10 +179,17 @@ def ferrari_canny(
 
 
 def is_force_closure(
-    points: np.ndarray, normals: np.ndarray, mu: float = 0.4, num_edges: int = 8
+    points: np.ndarray,
+    normals: np.ndarray,
+    mu: float = 0.4,
+    num_edges: int = 8,
+    rtol: float = FORCE_CLOSURE_RTOL,
 ) -> bool:
-    """True when the (linearised) contact wrenches positively span R^6: epsilon > 0."""
-    return ferrari_canny(points, normals, mu, num_edges) > 0
+    """True when the (linearised) contact wrenches positively span R^6: epsilon clearly above
+    zero (more than ``rtol`` times the largest wrench norm; see :func:`force_closure_epsilon`)."""
+    p, n = check_contacts(points, normals)
+    W = primitive_wrenches(p, n, mu, num_edges, _default_torque_scale(p, None))
+    return force_closure_epsilon(W, rtol) > 0
 
 
 # ---------------------------------------------------------------------- SynGrasp-style indices

@@ -181,3 +181,73 @@ def test_objective_kinds():
     assert Objective("paper").torque_scale(0.06) == 0.06
     with pytest.raises(UnknownNameError, match="unknown objective kind 'best'"):
         Objective("best")
+
+
+# ---------------------------------------------------------------------- robust force closure
+def _boundary_grasp():
+    """Frictionless contacts on the bottom and the four sides of a 6 cm cube, none on top: no
+    wrench pushes the object down, so the origin lies on the hull's boundary (rank 6)."""
+    h = 0.03
+    points = [[0.01, 0.01, -h], [-0.01, 0.01, -h], [0.0, -0.015, -h]]
+    normals = [[0, 0, -1.0]] * 3
+    for axis in (0, 1):
+        for sign in (1.0, -1.0):
+            for offset in (0.01, -0.01):
+                p, n = np.zeros(3), np.zeros(3)
+                p[axis], n[axis] = sign * h, sign
+                p[1 - axis] = offset
+                points.append(p)
+                normals.append(n)
+    return np.array(points, float), np.array(normals, float)
+
+
+def test_a_boundary_grasp_is_not_force_closure():
+    from pinograsp.contact import primitive_wrenches
+    from pinograsp.quality import epsilon_of_wrenches, force_closure_epsilon, origin_strictly_inside
+
+    p, n = _boundary_grasp()
+    W = primitive_wrenches(p, n, 0.0, 1, 0.05)
+    assert np.linalg.matrix_rank(W) == 6
+    assert not origin_strictly_inside(W)  # the LP oracle
+    assert epsilon_of_wrenches(W) < 1e-8  # the joggled hull: tiny, maybe not 0
+    assert force_closure_epsilon(W) == 0.0
+    assert not is_force_closure(p, n, mu=0.0, num_edges=1)
+    # rotated, the joggled hull often reports epsilon ~ 1e-11 > 0 for it: the tolerance decides
+    from scipy.spatial.transform import Rotation
+
+    joggled_positive = 0
+    for seed in range(20):
+        R = Rotation.random(random_state=seed).as_matrix()
+        Wr = primitive_wrenches(p @ R.T, n @ R.T, 0.0, 1, 0.05)
+        joggled_positive += epsilon_of_wrenches(Wr) > 0
+        assert force_closure_epsilon(Wr) == 0.0
+        assert not origin_strictly_inside(Wr)
+    assert joggled_positive > 0
+    # one contact on top closes it
+    p2, n2 = np.vstack([p, [0, 0, 0.03]]), np.vstack([n, [0, 0, 1.0]])
+    assert is_force_closure(p2, n2, mu=0.0, num_edges=1)
+    assert origin_strictly_inside(primitive_wrenches(p2, n2, 0.0, 1, 0.05))
+
+
+def test_force_closure_agrees_with_an_lp_oracle_on_random_grasps():
+    from pinograsp.contact import primitive_wrenches
+    from pinograsp.quality import force_closure_epsilon, origin_strictly_inside
+
+    rng = np.random.default_rng(11)
+    agree = counted_fc = 0
+    cases = 300
+    for _ in range(cases):
+        k = int(rng.integers(2, 7))
+        n = rng.normal(size=(k, 3))
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        if rng.random() < 0.3:  # half-space cases: every normal in one hemisphere (boundary-ish)
+            n[:, 2] = -np.abs(n[:, 2])
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+        p = 0.03 * n
+        mu = float(rng.choice([0.0, 0.2, 0.4, 0.8]))
+        W = primitive_wrenches(p, n, mu, int(rng.choice([4, 8])), 0.03)
+        fc = force_closure_epsilon(W) > 0
+        agree += fc == origin_strictly_inside(W)
+        counted_fc += fc
+    assert agree == cases
+    assert 0 < counted_fc < cases

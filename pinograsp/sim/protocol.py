@@ -64,9 +64,10 @@ class ValidationResult:
         directions: one :class:`DirectionResult` per direction.
         settle_displacement_m, settle_rotation_deg: the object's move from the grasp pose
             during the pre-grasp, grasp, squeeze and settle (before any external force).
-        contact_forces_n: finger name -> normal force [N] on the object after the settle.
-        fingers_in_contact: how many fingers touch the object after the settle.
-        penetration_m: the deepest hand-object penetration after the settle [m].
+        contact_forces_n: finger name -> normal force [N] on the object, averaged over the
+            second half of the settle.
+        fingers_in_contact: fingers whose average force there exceeds 0.05 N.
+        penetration_m: the deepest hand-object penetration over that time [m].
         initial_penetration_m: the deepest at the grasp configuration, before any motion.
         plan_status: the plan's status (``ok`` or ``no_squeeze``).
         wall_time_s: simulation time.
@@ -169,9 +170,20 @@ def simulate_grasp(
     mujoco.mj_forward(model, data)
     _drive(scene, data, plan.pregrasp[act], plan.grasp[act], settings.approach_time)
     _drive(scene, data, plan.grasp[act], plan.squeeze[act], settings.squeeze_time)
-    _drive(scene, data, plan.squeeze[act], plan.squeeze[act], settings.settle_time)
-    mujoco.mj_forward(model, data)
-    forces, penetration, touching = _contacts(scene, data)
+    # settle; the contact forces are averaged over its second half (contacts chatter)
+    settle_steps = max(2, int(round(settings.settle_time / model.opt.timestep)))
+    names = [f.name for f in scene.hand.fingers]
+    sums, penetration, samples = dict.fromkeys(names, 0.0), 0.0, 0
+    data.ctrl[:] = plan.squeeze[act]
+    for step in range(settle_steps):
+        mujoco.mj_step(model, data)
+        if step >= settle_steps // 2:
+            now, deepest, _ = _contacts(scene, data)
+            for name in names:
+                sums[name] += now[name]
+            penetration, samples = max(penetration, deepest), samples + 1
+    forces = {name: sums[name] / samples for name in names}
+    touching = sum(1 for v in forces.values() if v > 0.05)
     p_set, q_set = _object_pose(scene, data)
     settle_dx, settle_da = _pose_change(p_ref, q_ref, p_set, q_set)
 

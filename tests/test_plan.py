@@ -1,0 +1,120 @@
+"""The squeeze (forces that balance, inside the cones, resisting the test loads) and the
+pre-grasp, on cases computed by hand: a Cartesian two-finger pinch of a sphere."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from _sim_hands import cartesian_hand, sphere_object
+from pinograsp.contact import grasp_matrix
+from pinograsp.plan import (
+    GraspPlanner,
+    SqueezeSettings,
+    contact_jacobians,
+    load_responses,
+    pyramid_faces,
+    validation_wrenches,
+)
+from pinograsp.spatial import PalmPose
+
+R_OBJ, R_TIP, K = 0.03, 0.01, 2000.0
+X = np.array([[1.0, 0, 0], [-1.0, 0, 0]])  # the pinch: contacts at +-x
+
+
+@pytest.fixture(scope="module")
+def pinch(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("plan")
+    hand = cartesian_hand(tmp, 0.07 * X, radius=R_TIP)
+    obj = sphere_object(tmp, R_OBJ)
+    q = ((R_OBJ + R_TIP - 0.07) * X).ravel()
+    return hand, obj, q
+
+
+def _planner(hand, obj, **kw):
+    return GraspPlanner(hand, obj, 0.4, np.full(hand.nq, K), SqueezeSettings(**kw))
+
+
+def test_pinch_squeeze_without_loads_is_the_least_normal_force(pinch):
+    hand, obj, q = pinch
+    out = _planner(hand, obj, normal_force=2.0, test_force=0.0).squeeze(
+        q, PalmPose.identity(), R_OBJ * X, X
+    )
+    squeeze, forces, torques = out
+    # G f = 0 with f_i parallel to p_i forces f = 2 N along each inward normal, nothing else
+    assert np.allclose(forces, -2.0 * X, atol=1e-9)
+    assert np.allclose(torques, forces.ravel(), atol=1e-9)  # J = I for Cartesian fingers
+    assert np.allclose(squeeze - q, forces.ravel() / K, atol=1e-12)
+
+
+def test_load_responses_of_a_pinch(pinch):
+    """Equal springs k I at both contacts: a force w moves the object by -w / (2 k) and each
+    contact takes -w / 2."""
+    hand, obj, q = pinch
+    J = contact_jacobians(hand, q, PalmPose.identity(), X)
+    assert np.allclose(J.reshape(6, -1)[:, :6], np.eye(6))
+    df, u = load_responses(R_OBJ * X, J, np.full(hand.nq, K), validation_wrenches(9.81))
+    for w, d, uk in zip(validation_wrenches(9.81), df, u, strict=True):
+        assert np.allclose(d, np.tile(-w[:3] / 2, (2, 1)), atol=1e-9)
+        assert np.allclose(uk[:3], -w[:3] / (2 * K), atol=1e-12)
+    # a torque about the pinch axis is not restrained by the fingers' stiffness
+    torque = np.zeros((1, 6))
+    torque[0, 3] = 0.1
+    assert load_responses(R_OBJ * X, J, np.full(hand.nq, K), torque) is None
+
+
+def test_squeeze_resists_the_test_loads_inside_the_cones(pinch):
+    """With the loads, f + df stays in the pyramids of mu (1 - margin): a y-push of 9.81 N
+    needs 4.905 N of friction per finger, so a normal force of at least 4.905 / (0.3 c) where
+    c = cos(pi/8) is the pyramid's inscribed radius in the push's direction."""
+    hand, obj, q = pinch
+    planner = _planner(hand, obj, normal_force=2.0, test_force=9.81, cone_margin=0.25)
+    squeeze, forces, _ = planner.squeeze(q, PalmPose.identity(), R_OBJ * X, X)
+    assert np.abs(grasp_matrix(R_OBJ * X) @ forces.ravel()).max() < 1e-8
+    J = contact_jacobians(hand, q, PalmPose.identity(), X)
+    df, _ = load_responses(R_OBJ * X, J, planner.stiffness, validation_wrenches(9.81))
+    faces = pyramid_faces(X, 0.3, 8)
+    for d in [np.zeros_like(forces), *df]:
+        total = forces + d
+        assert np.einsum("fmj,fj->fm", faces, total).min() >= -1e-7
+    normal = -np.einsum("fj,fj->f", forces, X)
+    lower_bound = 4.905 / 0.3  # the friction a y or z push needs, before the pyramid
+    assert normal.min() >= lower_bound - 1e-6
+    assert normal.min() <= 4.905 / (0.3 * np.cos(np.pi / 8)) + 1e-6  # least normal force
+
+
+def test_no_squeeze_when_the_joint_limits_forbid_pressing(pinch, tmp_path):
+    hand, obj, _ = pinch
+    # fingers at the inner end of their travel: pressing further needs a target beyond it
+    tight = cartesian_hand(tmp_path, 0.07 * X, radius=R_TIP, travel=0.07 - R_OBJ - R_TIP)
+    q = ((R_OBJ + R_TIP - 0.07) * X).ravel()
+    planner = GraspPlanner(tight, obj, 0.4, np.full(6, K), SqueezeSettings(test_force=0.0))
+    assert planner.squeeze(q, PalmPose.identity(), R_OBJ * X, X) is None
+    J = contact_jacobians(tight, q, PalmPose.identity(), X)
+    assert planner.shortfall(q, R_OBJ * X, X, J) == np.inf
+    # the same grasp with room to press has a squeeze (shortfall 0)
+    free = _planner(hand, obj, test_force=0.0)
+    assert free.shortfall(q, R_OBJ * X, X, J) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_shortfall_grows_with_the_load_a_grasp_cannot_take(pinch):
+    hand, obj, q = pinch
+    J = contact_jacobians(hand, q, PalmPose.identity(), X)
+    light = _planner(hand, obj, test_force=9.81)
+    assert light.shortfall(q, R_OBJ * X, X, J) == pytest.approx(0.0, abs=1e-9)
+    # torque limits of 200 N cap the squeeze: a load that needs more cannot be resisted
+    heavy = [_planner(hand, obj, test_force=f).shortfall(q, R_OBJ * X, X, J)
+             for f in (200.0, 400.0)]
+    assert 0 < heavy[0] < heavy[1]
+
+
+def test_pregrasp_clears_the_object(pinch):
+    hand, obj, q = pinch
+    planner = _planner(hand, obj, pregrasp_clearance=0.01)
+    pre, clear = planner.pregrasp(q, PalmPose.identity(), X)
+    assert clear
+    assert planner.finger_clearances(pre, PalmPose.identity()).min() >= 0.01 - 1e-9
+    # it opened along the normals: each tip moved outwards along +-x only
+    moved = (pre - q).reshape(2, 3)
+    assert np.allclose(moved[:, 1:], 0, atol=1e-6)
+    assert np.all(np.einsum("fj,fj->f", moved, X) > 0)
