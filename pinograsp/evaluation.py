@@ -35,7 +35,7 @@ from .contact import Contact, primitive_wrenches
 from .errors import PinograspError
 from .hands import Hand, condition_numbers
 from .objects import GraspObject
-from .quality import Objective, epsilon_of_wrenches
+from .quality import FORCE_CLOSURE_RTOL, Objective, clears_force_closure, epsilon_of_wrenches
 from .spatial import PalmPose
 
 #: violation kinds that are flags (size 1.0), not distances
@@ -122,7 +122,7 @@ class Tolerances:
     penetration: float = 0.001
     check_finger_collisions: bool = True
     link_clearance: float | None = 0.0005
-    force_closure: float = 1e-6
+    force_closure: float = FORCE_CLOSURE_RTOL
 
     def required_gap(self, on_fingertip_link: bool) -> float:
         """[m] the least signed distance a non-fingertip shape must keep (negative: a depth)."""
@@ -381,8 +381,7 @@ class GraspEvaluator:
         # lies on the hull's boundary gets epsilon ~ 1e-11 from the joggled hull)
         fc = np.zeros(n, dtype=bool)
         for k, W in zip(idx, wrench_sets, strict=True):
-            scale = float(np.sqrt((W * W).sum(axis=1).max()))
-            fc[k] = eps[k] > 0 and eps[k] > self.tolerances.force_closure * scale
+            fc[k] = clears_force_closure(eps[k], W, self.tolerances.force_closure)
         eps = np.where(fc, eps, 0.0)
         squeeze_ok = np.ones(n, dtype=bool)
         shortfall = np.zeros(n)  # [N] how far the best squeeze's forces leave the cones

@@ -328,6 +328,11 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         ev.close()
 
 
+#: candidates for the validation differ by more than this share of the box in some coordinate
+#: (a collapsed swarm's personal bests are close, but not the same grasp in simulation)
+DISTINCT_CANDIDATE = 0.002
+
+
 def _distinct_candidates(ev: GraspEvaluator, result: OptimizationResult, k: int) -> list:
     """The run's best grasp and up to k - 1 more distinct feasible particles, best first."""
     span = ev.upper - ev.lower
@@ -338,7 +343,7 @@ def _distinct_candidates(ev: GraspEvaluator, result: OptimizationResult, k: int)
         if len(chosen) >= k or result.swarm_quality[j] < ev.floor:
             break
         x = result.swarm_x[j]
-        if all(np.abs((x - y) / span).max() > 0.02 for y in chosen):
+        if all(np.abs((x - y) / span).max() > DISTINCT_CANDIDATE for y in chosen):
             chosen.append(x)
     return chosen
 

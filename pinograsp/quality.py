@@ -80,10 +80,12 @@ def force_closure_epsilon(W: np.ndarray, rtol: float = FORCE_CLOSURE_RTOL) -> fl
     (a wrench set that only spans a half-space); those grasps are not force closure.
     """
     eps = epsilon_of_wrenches(W)
-    if eps <= 0:
-        return 0.0
-    scale = float(np.sqrt((W * W).sum(axis=1).max()))
-    return eps if eps > rtol * scale else 0.0
+    return eps if clears_force_closure(eps, W, rtol) else 0.0
+
+
+def clears_force_closure(eps: float, W: np.ndarray, rtol: float = FORCE_CLOSURE_RTOL) -> bool:
+    """The force-closure rule: epsilon (of conv(W)) > 0 and > rtol times the largest ||w||."""
+    return eps > 0 and eps > rtol * float(np.sqrt((W * W).sum(axis=1).max()))
 
 
 def origin_strictly_inside(W: np.ndarray, tol: float = 1e-9) -> bool:

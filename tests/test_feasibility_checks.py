@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-
 from _sim_hands import cartesian_hand, mesh_object
+
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator, Tolerances
 from pinograsp.spatial import PalmPose

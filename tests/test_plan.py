@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from _sim_hands import cartesian_hand, sphere_object
+
 from pinograsp.contact import grasp_matrix
 from pinograsp.plan import (
     GraspPlanner,

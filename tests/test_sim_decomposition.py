@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 import trimesh
-
 from _sim_hands import cartesian_hand, mesh_object, u_shape
+
 from pinograsp.errors import MeshError
 from pinograsp.objects import load_object
 from pinograsp.sim.decomposition import convex_pieces, is_convex, object_inertia

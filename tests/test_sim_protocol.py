@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from _sim_hands import cartesian_hand, sphere_object
+
 from pinograsp.plan import GraspPlan, SqueezeSettings
 from pinograsp.sim.mjcf import SceneSettings
 from pinograsp.sim.protocol import ProtocolSettings

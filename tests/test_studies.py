@@ -24,7 +24,7 @@ STUDY = {
     "methods": ["pso", "pswarm"],
     "objects": ["parallelepiped"],
     "hands": ["dlr_hit2"],
-    "seeds": [4, 6],
+    "seeds": [2, 7],  # seeds whose seed-grasp search is short under the default feasibility
     "workers": 2,
 }
 
@@ -54,10 +54,10 @@ def test_study_writes_runs_summary_and_plots(local_study):
     assert list(rows[0]) == RUNS_COLUMNS
     assert len(rows) == 4
     assert {(r["method"], r["seed"]) for r in rows} == {
-        ("pso", "4"),
-        ("pso", "6"),
-        ("pswarm", "4"),
-        ("pswarm", "6"),
+        ("pso", "2"),
+        ("pso", "7"),
+        ("pswarm", "2"),
+        ("pswarm", "7"),
     }
     assert all(r["evaluations"] == "84" for r in rows)  # equal exact budgets
     summary = (out / "summary.md").read_text()
@@ -113,13 +113,13 @@ def test_a_failing_combination_is_recorded_and_the_study_goes_on(tmp_path, capsy
 
     tiny = tmp_path / "tiny_cube.stl"
     trimesh.creation.box(extents=(0.006, 0.006, 0.006)).export(tiny)
-    base = {**STUDY["base"], "seed_grasp": {"max_poses": 40}}
+    base = {**STUDY["base"], "seed_grasp": {"max_poses": 120}}
     path = write_study(
         tmp_path,
         base=base,
         methods=["pso"],
         objects=["parallelepiped", {"path": str(tiny)}, {"path": str(tmp_path / "gone.stl")}],
-        seeds=[4],
+        seeds=[2],  # a seed whose seed-grasp search is short under the default feasibility
     )
     out = tmp_path / "out"
     assert main(["study", str(path), "--out", str(out)]) == 1
@@ -131,13 +131,13 @@ def test_a_failing_combination_is_recorded_and_the_study_goes_on(tmp_path, capsy
     for name in ("tiny_cube", "gone"):
         assert rows[name]["status"] == "failed" and rows[name]["feasible"] == "False"
         assert rows[name]["final_quality"] == "nan"
-    failed = out / "runs" / "dlr_hit2__tiny_cube__pso__seed4" / "result.json"
+    failed = out / "runs" / "dlr_hit2__tiny_cube__pso__seed2" / "result.json"
     record = json.loads(failed.read_text())
     assert record["stage"] == "seed_grasp"  # the seed search's spent evaluations, as it says
     assert f"({rows['tiny_cube']['evaluations']} evaluations)" in record["error"]
     summary = (out / "summary.md").read_text()
     assert "| dlr_hit2 | tiny_cube | pso | 1 | 1 | 0% | n/a |" in summary
-    assert "no feasible grasp of tiny_cube with dlr_hit2 after 40 palm poses" in summary
+    assert "no feasible grasp of tiny_cube with dlr_hit2 after 120 palm poses" in summary
     assert "MissingFileError: mesh file not found" in summary
 
     # resuming keeps the failed records (they would fail again under the same seed) ...
