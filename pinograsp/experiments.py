@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .archive import DistinctArchive
 from .charts import Chart, make_chart
 from .config import RunConfig
 from .errors import ConfigError
@@ -282,8 +283,16 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
                 out = refiner.refine(x)
                 return out.x, float(out.result.quality), out.exact_evaluations
 
+        # the best distinct feasible grasps of the whole search, for the final validation
+        archive = DistinctArchive(ev.lower, ev.upper, config.validation.candidates)
+
+        def objective(X: np.ndarray) -> np.ndarray:
+            batch = ev.evaluate_batch(X)
+            archive.update(X, batch.quality, batch.feasible)
+            return batch.quality
+
         result = run_pso(
-            lambda X: ev.evaluate_batch(X).quality,
+            objective,
             ev.lower,
             ev.upper,
             settings,
@@ -301,7 +310,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         final = ev.evaluate(result.x)
         if final.quality < seed.result.quality:  # cannot happen with an elitist swarm
             final = seed.result
-        final, validation, plan = validate_final(setup, result, final)
+        final, validation, plan = validate_final(setup, result, final, archive)
         record = {
             **base_record,
             "status": result.status,
@@ -328,32 +337,30 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         ev.close()
 
 
-#: candidates for the validation differ by more than this share of the box in some coordinate
-#: (a collapsed swarm's personal bests are close, but not the same grasp in simulation)
-DISTINCT_CANDIDATE = 0.002
-
-
-def _distinct_candidates(ev: GraspEvaluator, result: OptimizationResult, k: int) -> list:
-    """The run's best grasp and up to k - 1 more distinct feasible particles, best first."""
-    span = ev.upper - ev.lower
+def _distinct_candidates(
+    ev: GraspEvaluator, result: OptimizationResult, archive: DistinctArchive | None, k: int
+) -> list:
+    """The run's best grasp, then the archive's best distinct feasible ones: k at most."""
     chosen = [result.x]
-    if result.swarm_x is None or k <= 1:
-        return chosen
-    for j in np.argsort(-result.swarm_quality):
-        if len(chosen) >= k or result.swarm_quality[j] < ev.floor:
+    for x, _ in archive.best() if archive is not None else []:
+        if len(chosen) >= k:
             break
-        x = result.swarm_x[j]
-        if all(np.abs((x - y) / span).max() > DISTINCT_CANDIDATE for y in chosen):
+        if all(np.abs((x - y) / (ev.upper - ev.lower)).max() > archive.threshold for y in chosen):
             chosen.append(x)
     return chosen
 
 
-def validate_final(setup: RunSetup, result: OptimizationResult, final: EvaluationResult):
+def validate_final(
+    setup: RunSetup,
+    result: OptimizationResult,
+    final: EvaluationResult,
+    archive: DistinctArchive | None = None,
+):
     """Plan the final grasp and, when validation is enabled, simulate it.
 
-    With ``validation.candidates`` k > 1 the best k distinct feasible particles are simulated
-    and the best-scored one that holds becomes the final grasp (the best-scored one when none
-    does). Returns (final, validation.json dict or None, the final's plan record).
+    With ``validation.candidates`` k > 1 the run's best and the archive's next best distinct
+    feasible grasps (k in all) are simulated in order of quality and the first that holds becomes
+    the final grasp (the best one when none does). Returns (final, validation.json dict or None, the final's plan record).
     """
     from .validation import make_validator, plan_record, validation_record
 
@@ -380,7 +387,7 @@ def validate_final(setup: RunSetup, result: OptimizationResult, final: Evaluatio
     validator = make_validator(config, setup.hand, setup.object)
     tried = []
     chosen = None
-    for x in _distinct_candidates(setup.evaluator, result, config.validation.candidates):
+    for x in _distinct_candidates(setup.evaluator, result, archive, config.validation.candidates):
         candidate = setup.evaluator.evaluate(x) if x is not result.x else final
         if not candidate.feasible and tried:
             continue
