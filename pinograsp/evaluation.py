@@ -12,7 +12,9 @@ palm rotation vector (3) [rad]], all in the object frame. The pipeline (DESIGN; 
 5. H = the contact-point Jacobians (a point fixed on the distal link at c - r n), n_c(H), epsilon;
 6. Q by the objective.
 
-Feasible = every check passes and the grasp is force closure (epsilon > 0). An infeasible
+Feasible = every check passes, the grasp is force closure (epsilon above a tolerance relative to
+the wrench scale) and, when a planner is given, a balancing squeeze exists (``docs/validation.md``;
+links and the palm keep ``link_clearance`` from the object). An infeasible
 candidate scores ``floor - 1 - 1000 * violation`` with ``floor`` the lowest Q a feasible grasp can
 have and ``violation`` [m] the sum of the violations' sizes, so it ranks below every feasible
 grasp and falls as the violation grows; a kinematically valid grasp that is not force closure has
