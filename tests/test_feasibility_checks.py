@@ -125,3 +125,33 @@ def test_the_palm_box_a_known_gap_or_depth(parts, s, kind, size):
     found = [v for v in ev.check_configuration(q, palm, NORMALS) if v.where.startswith("palm")]
     assert len(found) == 1 and found[0].kind == kind
     assert found[0].size == pytest.approx(size, abs=1e-9)
+
+
+def test_a_force_closure_grasp_without_a_squeeze_is_infeasible(tmp_path):
+    """Five Cartesian fingers around a sphere: feasible when the fingers can press; when their
+    slides end exactly at the contacts (no room to press), no squeeze exists: violation
+    ``squeeze``, and the score sits between floor - 1 and floor (above non-force-closure)."""
+    from _sim_hands import sphere_object
+
+    from pinograsp.plan import GraspPlanner, SqueezeSettings
+
+    s3 = np.sqrt(3) / 2
+    dirs = np.array([[0, 0, 1], [0, 0, -1], [1, 0, 0], [-0.5, s3, 0], [-0.5, -s3, 0]], float)
+    obj = sphere_object(tmp_path, 0.03)
+    points, _ = obj.closest_points(0.03 * dirs)
+    chart = make_chart("direction", obj)
+    coords = chart.inverse(points.points, points.faces)
+    outcomes = {}
+    for travel in (0.1, 0.07 - 0.04 + 1e-4):
+        hand = cartesian_hand(tmp_path, 0.07 * dirs, radius=R_TIP, travel=travel,
+                              name=f"c{len(outcomes)}")
+        planner = GraspPlanner(hand, obj, 0.4, np.full(hand.nq, 2000.0), SqueezeSettings())
+        ev = GraspEvaluator(hand, obj, chart, threads=1, planner=planner)
+        x = ev.encode(coords, PALM)
+        outcomes[travel] = ev.evaluate(x), ev.floor
+    loose, floor = outcomes[0.1]
+    assert loose.feasible, loose.violations
+    tight, floor = outcomes[0.07 - 0.04 + 1e-4]
+    assert not tight.feasible
+    assert [v.kind for v in tight.violations] == ["squeeze"]
+    assert floor - 1 <= tight.quality < floor

@@ -118,3 +118,13 @@ def test_pregrasp_clears_the_object(pinch):
     moved = (pre - q).reshape(2, 3)
     assert np.allclose(moved[:, 1:], 0, atol=1e-6)
     assert np.all(np.einsum("fj,fj->f", moved, X) > 0)
+
+
+def test_the_upper_joint_limit_binds_too(tmp_path, pinch):
+    _, obj, _ = pinch
+    # finger 0 free (q = -0.01), finger 1 at the upper end of its travel (q = +0.03)
+    bases = np.array([[0.05, 0, 0], [-0.07, 0, 0]])
+    hand = cartesian_hand(tmp_path, bases, radius=R_TIP, travel=0.0301, name="upper")
+    q = ((R_OBJ + R_TIP) * X - bases).ravel()
+    planner = GraspPlanner(hand, obj, 0.4, np.full(6, K), SqueezeSettings(test_force=0.0))
+    assert planner.squeeze(q, PalmPose.identity(), R_OBJ * X, X) is None
