@@ -142,8 +142,9 @@ class ValidationConfig(_Section):
     damping_ratio: float = Field(0.05, ge=0, description="servo kv = ratio * kp")
     timestep: float = Field(0.001, gt=0, description="[s]")
     contact_solref: tuple[float, float] = Field(
-        (0.002, 1.0), description="MuJoCo solref of hand-object contacts (time constant [s], "
-        "damping ratio): stiff, as for rigid fingertips and objects"
+        (0.002, 2.0), description="MuJoCo solref of hand-object contacts (time constant [s], "
+        "damping ratio): stiff, as for rigid fingertips and objects, and overdamped (critical "
+        "damping lets 50 N contacts chatter between 0 and 58 N; docs/validation.md)"
     )
     contact_solimp: tuple[float, float, float] = Field(
         (0.99, 0.999, 0.001), description="MuJoCo solimp (d0, dwidth, width [m]) of those"

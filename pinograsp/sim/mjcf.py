@@ -48,6 +48,8 @@ class SceneSettings:
         object_mass: [kg] the object's mass (uniform density).
         timestep: [s] simulation step.
         impratio: MuJoCo's frictional-to-normal impedance ratio (elliptic cones).
+        armature: [kg m^2 or kg] reflected rotor inertia added to every joint.
+        joint_damping: [N m s/rad or N s/m] passive damping of every joint (gear friction).
         contact_solref: (time constant [s], damping ratio) of hand-object contacts.
         contact_solimp: MuJoCo's impedance (d0, dwidth, width [m]) of those contacts.
     """
@@ -59,7 +61,9 @@ class SceneSettings:
     object_mass: float = 0.1
     timestep: float = 0.001
     impratio: float = 10.0
-    contact_solref: tuple[float, float] = (0.002, 1.0)
+    armature: float = 1e-4
+    joint_damping: float = 0.01
+    contact_solref: tuple[float, float] = (0.002, 2.0)
     contact_solimp: tuple[float, float, float] = (0.99, 0.999, 0.001)
 
     def joint_stiffness(self, name: str) -> float:
@@ -244,8 +248,8 @@ def build_scene(
             axis=axis,
             range=[lo, hi],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            armature=1e-4,
-            damping=0.01,
+            armature=settings.armature,
+            damping=settings.joint_damping,
         )
         bodies[j] = body
         joint_names[j] = model.names[j]
