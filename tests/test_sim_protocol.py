@@ -109,8 +109,8 @@ def test_a_pinch_holds_through_friction_only_when_there_is_friction(scene_parts,
     assert result.fingers_in_contact == 2
     assert result.holds is holds, result.directions
     lateral = {d.direction: d.holds for d in result.directions}
-    if not holds:  # (+z is caged: the retracted +z finger sits 15 mm above the sphere)
-        assert not (lateral["+y"] or lateral["-y"] or lateral["-z"])
+    if not holds:  # the y pushes meet friction only (the retracted z fingers cage +-z)
+        assert not (lateral["+y"] or lateral["-y"])
 
 
 def test_thresholds_decide_the_verdict(scene_parts):
