@@ -149,38 +149,49 @@ _BOX_SAMPLES = np.stack(np.meshgrid(*[np.linspace(-1.0, 1.0, 3)] * 3, indexing="
 )
 
 
-def shape_distances(hand: Hand, obj: GraspObject, q: np.ndarray, palm: PalmPose) -> np.ndarray:
-    """(K,) [m] signed distance of each of the hand's collision shapes from the object.
+def shape_distances(
+    hand: Hand,
+    obj: GraspObject,
+    q: np.ndarray,
+    palm: PalmPose,
+    shapes: np.ndarray | None = None,
+    cap: float = 0.05,
+) -> np.ndarray:
+    """(K,) [m] signed distance of the hand's collision shapes (all, or the indices ``shapes``)
+    from the object; gaps beyond ``cap`` [m] are only certified to exceed it.
 
     Positive: the gap; negative: the penetration depth. Spheres and capsules are exact (the
     capsule's axis minimised by the branch and bound of
-    :meth:`~pinograsp.objects.GraspObject.segments_min_signed_distance`, to 0.25 mm); other
+    :meth:`~pinograsp.objects.GraspObject.segments_min_signed_distance`, to 0.25 mm, for gaps
+    below 5 cm; a larger gap is reported as some value above 5 cm); other
     shapes use coal's distance when apart and the deepest of 27 sample points when they cut in.
     Used by the pre-grasp and the tests, not in the evaluator's hot path.
     """
     poses = hand.collision_poses(q, palm)
-    out = np.empty(len(poses))
+    index = np.arange(len(poses)) if shapes is None else np.asarray(shapes, int)
+    out = np.empty(len(index))
     req, res, eye = coal.DistanceRequest(), coal.DistanceResult(), coal.Transform3s()
-    for k, (shape, pose) in enumerate(zip(hand.collision_shapes, poses, strict=True)):
+    for slot, k in enumerate(index):
+        shape, pose = hand.collision_shapes[k], poses[k]
         g = shape.geometry
         if isinstance(g, coal.Sphere):
-            out[k] = obj.signed_distance(pose[:3, 3][None])[0] - g.radius
+            out[slot] = obj.signed_distance(pose[:3, 3][None])[0] - g.radius
         elif isinstance(g, coal.Capsule):
             ends = pose[:3, :3] @ np.array([[0, 0, -g.halfLength], [0, 0, g.halfLength]]).T
             p0, p1 = ends.T + pose[:3, 3]
-            out[k] = obj.segments_min_signed_distance(p0, p1, np.inf, exact=True)[0] - g.radius
+            limit = g.radius + cap
+            out[slot] = obj.segments_min_signed_distance(p0, p1, limit, exact=True)[0] - g.radius
         else:
             res.clear()
-            d = coal.distance(
-                obj.bvh, eye, g, coal.Transform3s(pose[:3, :3], pose[:3, 3]), req, res
-            )
+            tf = coal.Transform3s(pose[:3, :3], pose[:3, 3])
+            d = coal.distance(obj.bvh, eye, g, tf, req, res)
             if d > 0 and obj.signed_distance(pose[:3, 3][None])[0] > 0:
-                out[k] = d
+                out[slot] = d
             elif isinstance(g, coal.Box):
                 pts = (_BOX_SAMPLES * np.asarray(g.halfSide)) @ pose[:3, :3].T + pose[:3, 3]
-                out[k] = min(float(obj.signed_distance(pts).min()), 0.0)
+                out[slot] = min(float(obj.signed_distance(pts).min()), 0.0)
             else:
-                out[k] = min(d, 0.0)
+                out[slot] = min(d, 0.0)
     return out
 
 

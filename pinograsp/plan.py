@@ -366,15 +366,20 @@ class GraspPlanner:
         forces, torques = out
         return np.asarray(q, float) + torques / self.stiffness, forces.reshape(-1, 3), torques
 
-    def finger_clearances(self, q: np.ndarray, palm: PalmPose) -> np.ndarray:
-        """(F,) [m] the smallest signed distance of each finger's shapes from the object."""
+    def finger_clearances(
+        self, q: np.ndarray, palm: PalmPose, fingers: list[int] | None = None
+    ) -> np.ndarray:
+        """(F,) [m] the smallest signed distance of each finger's shapes from the object (only
+        ``fingers`` computed when given, the others inf); exact below 5 cm."""
         from .evaluation import shape_distances  # the evaluator owns the shape geometry
 
-        dist = shape_distances(self.hand, self.object, q, palm)
+        owner = self.hand.shape_fingers
+        wanted = np.flatnonzero(owner >= 0)
+        if fingers is not None:
+            wanted = wanted[np.isin(owner[wanted], fingers)]
+        dist = shape_distances(self.hand, self.object, q, palm, shapes=wanted)
         out = np.full(len(self.hand.fingers), np.inf)
-        for k, finger in enumerate(self.hand.shape_fingers):
-            if finger >= 0:
-                out[finger] = min(out[finger], dist[k])
+        np.minimum.at(out, owner[wanted], dist)
         return out
 
     def pregrasp(
@@ -385,7 +390,7 @@ class GraspPlanner:
         Each fingertip centre is moved back along its contact's outward normal by 0.5 to 4
         times the clearance (IK of the finger, within the joint limits); the first offset that
         clears every shape of the finger wins. A finger that no offset clears is opened by
-        coordinate steps of 0.05 rad that increase its clearance the most (at most 40).
+        coordinate steps of 0.1 rad that increase its clearance the most (at most 20).
         Returns the pre-grasp and whether every finger clears.
         """
         hand, clearance = self.hand, self.settings.pregrasp_clearance
@@ -403,20 +408,20 @@ class GraspPlanner:
             for k in np.flatnonzero(ik.reachable):
                 trial = q_pre.copy()
                 trial[f.q_indices] = ik.q[k]
-                if self.finger_clearances(trial, palm)[i] >= clearance:
+                if self.finger_clearances(trial, palm, [i])[i] >= clearance:
                     q_pre, clear[i] = trial, True
                     break
         for i, f in enumerate(hand.fingers):
-            step = 0.05
-            for _ in range(40):
+            step = 0.1
+            for _ in range(20):
                 if clear[i]:
                     break
-                best, best_q = self.finger_clearances(q_pre, palm)[i], None
+                best, best_q = self.finger_clearances(q_pre, palm, [i])[i], None
                 for j in f.q_indices:
                     for sign in (-1.0, 1.0):
                         trial = q_pre.copy()
                         trial[j] = np.clip(trial[j] + sign * step, hand.lower[j], hand.upper[j])
-                        c = self.finger_clearances(trial, palm)[i]
+                        c = self.finger_clearances(trial, palm, [i])[i]
                         if c > best:
                             best, best_q = c, trial
                 if best_q is None:
