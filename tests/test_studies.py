@@ -147,3 +147,25 @@ def test_a_failing_combination_is_recorded_and_the_study_goes_on(tmp_path, capsy
     # ... and --retry-failed reruns them
     assert main(["study", str(path), "--out", str(out), "--retry-failed"]) == 1
     assert failed.stat().st_mtime_ns != stamp
+
+
+def test_runs_carry_the_simulated_success_and_validate_rewrites_them(local_study, tmp_path):
+    import shutil
+
+    _, out = local_study
+    rows = read_rows(out / "runs.csv")
+    assert all(r["holds"] in ("True", "False") for r in rows)
+    assert all(0 <= int(r["directions_held"]) <= 6 for r in rows)
+    assert "holds (sim)" in (out / "summary.md").read_text()
+    # a copy whose runs lost their validation: pinograsp validate STUDY_DIR restores it
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    for result in (copy / "runs").glob("*/result.json"):
+        record = json.loads(result.read_text())
+        record.pop("validation")
+        result.write_text(json.dumps(record))
+        (result.parent / "validation.json").unlink()
+    assert main(["validate", str(copy)]) == 0
+    again = read_rows(copy / "runs.csv")
+    assert [r["holds"] for r in again] == [r["holds"] for r in rows]
+    assert all((p / "validation.json").is_file() for p in (copy / "runs").iterdir())
