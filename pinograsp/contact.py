@@ -59,6 +59,18 @@ def check_contacts(points, normals) -> tuple[np.ndarray, np.ndarray]:
     return p, n
 
 
+def contact_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pyramids' frames: inward normals d = -n and tangents t1, t2, each (k, 3).
+
+    a = x-axis unless |d_x| >= 0.9 (then the y-axis), t1 = (d x a)/|d x a|, t2 = d x t1.
+    """
+    d = -np.asarray(normals, dtype=float)
+    a = np.where(np.abs(d[:, :1]) >= 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    t1 = np.cross(d, a)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return d, t1, np.cross(d, t1)
+
+
 def friction_pyramid(normals: np.ndarray, mu: float = 0.4, num_edges: int = 8) -> np.ndarray:
     """Edges of the linearised friction cones.
 
@@ -74,11 +86,7 @@ def friction_pyramid(normals: np.ndarray, mu: float = 0.4, num_edges: int = 8) -
         raise QualityInputError(f"mu must be a finite number >= 0, got {mu}")
     if int(num_edges) != num_edges or num_edges < 1:
         raise QualityInputError(f"num_edges must be a positive integer, got {num_edges}")
-    d = -np.asarray(normals, dtype=float)
-    a = np.where(np.abs(d[:, :1]) >= 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    t1 = np.cross(d, a)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(d, t1)
+    d, t1, t2 = contact_frames(normals)
     angle = 2 * np.pi * np.arange(int(num_edges)) / int(num_edges)
     c, s = np.cos(angle)[None, :, None], np.sin(angle)[None, :, None]
     return d[:, None, :] + mu * (c * t1[:, None, :] + s * t2[:, None, :])

@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.optimize import linprog
 
-from .contact import friction_pyramid, grasp_matrix
+from .contact import contact_frames, grasp_matrix
 from .errors import PinograspError
 from .hands import Hand
 from .objects import GraspObject
@@ -108,12 +108,7 @@ def pyramid_faces(normals: np.ndarray, mu: float, num_edges: int) -> np.ndarray:
     the tangent plane (t1, t2), inward normal d) is the set of f with, for every face j,
     mu cos(pi/m) (f . d) - cos(phi_j) (f . t1) - sin(phi_j) (f . t2) >= 0, phi_j = (2 j + 1) pi/m.
     """
-    edges = friction_pyramid(normals, 0.0, 1)[:, 0]  # (F, 3): d
-    d = edges
-    a = np.where(np.abs(d[:, :1]) >= 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    t1 = np.cross(d, a)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(d, t1)
+    d, t1, t2 = contact_frames(normals)
     m = int(num_edges)
     phi = (2 * np.arange(m) + 1) * np.pi / m
     c, s_ = np.cos(phi)[None, :, None], np.sin(phi)[None, :, None]

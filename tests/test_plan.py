@@ -128,3 +128,19 @@ def test_the_upper_joint_limit_binds_too(tmp_path, pinch):
     q = ((R_OBJ + R_TIP) * X - bases).ravel()
     planner = GraspPlanner(hand, obj, 0.4, np.full(6, K), SqueezeSettings(test_force=0.0))
     assert planner.squeeze(q, PalmPose.identity(), R_OBJ * X, X) is None
+
+
+def test_pyramid_faces_bound_the_friction_pyramid():
+    """The H-form of the pyramid: every edge of friction_pyramid satisfies every face and lies on
+    exactly two of them (random normals, m = 4 and 8)."""
+    from pinograsp.contact import friction_pyramid
+
+    rng = np.random.default_rng(5)
+    n = rng.normal(size=(20, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    for m in (4, 8):
+        faces = pyramid_faces(n, 0.4, m)  # (F, m, 3)
+        edges = friction_pyramid(n, 0.4, m)  # (F, m, 3)
+        values = np.einsum("fij,fkj->fik", faces, edges)  # face i at edge k
+        assert values.min() >= -1e-12
+        assert np.all((np.abs(values) < 1e-12).sum(axis=1) == 2)
