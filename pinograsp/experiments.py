@@ -114,13 +114,9 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
     f = config.feasibility
     planner = None
     if f.squeeze:
-        from .plan import GraspPlanner
-        from .sim.validator import joint_stiffness_vector, settings_from_config
+        from .sim.validator import planner_from_config
 
-        vs = settings_from_config(config)
-        planner = GraspPlanner(
-            hand, obj, config.contact.mu, joint_stiffness_vector(hand, vs.scene), vs.squeeze
-        )
+        planner = planner_from_config(config, hand, obj)
     evaluator = GraspEvaluator(
         hand,
         obj,
@@ -366,17 +362,9 @@ def validate_final(
 
     config = setup.config
     if not config.validation.enabled:
-        from .plan import GraspPlanner
-        from .sim.validator import joint_stiffness_vector, settings_from_config
+        from .sim.validator import planner_from_config
 
-        vs = settings_from_config(config)
-        planner = GraspPlanner(
-            setup.hand,
-            setup.object,
-            config.contact.mu,
-            joint_stiffness_vector(setup.hand, vs.scene),
-            vs.squeeze,
-        )
+        planner = setup.evaluator.planner or planner_from_config(config, setup.hand, setup.object)
         plan = planner.plan(
             final.q,
             final.palm,

@@ -123,3 +123,12 @@ def settings_from_config(config) -> ValidatorSettings:
         decomposition=v.decomposition,
         decomposition_threshold=v.decomposition_threshold,
     )
+
+
+def planner_from_config(config, hand: Hand, obj: GraspObject) -> GraspPlanner:
+    """The :class:`~pinograsp.plan.GraspPlanner` of a run configuration (its squeeze and
+    validation sections)."""
+    settings = settings_from_config(config)
+    return GraspPlanner(
+        hand, obj, config.contact.mu, joint_stiffness_vector(hand, settings.scene), settings.squeeze
+    )
