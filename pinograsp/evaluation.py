@@ -149,6 +149,29 @@ _BOX_SAMPLES = np.stack(np.meshgrid(*[np.linspace(-1.0, 1.0, 3)] * 3, indexing="
 )
 
 
+def _shape_gap(
+    obj: GraspObject,
+    geometry: coal.CollisionGeometry,
+    pose: np.ndarray,
+    request: coal.DistanceRequest,
+    result: coal.DistanceResult,
+    identity: coal.Transform3s,
+) -> float:
+    """[m] signed gap of a shape that is neither a sphere nor a capsule at ``pose`` (4, 4):
+    coal's distance when apart (the centre's depth when the shape lies wholly inside), the
+    deepest of 27 sample points of a box that cuts in, else coal's (unreliable) depth."""
+    result.clear()
+    tf = coal.Transform3s(pose[:3, :3], pose[:3, 3])
+    d = coal.distance(obj.bvh, identity, geometry, tf, request, result)
+    if d > 0:  # apart from the surface, but possibly entirely inside: test its centre
+        centre = obj.signed_distance(pose[:3, 3][None])[0]
+        return float(d if centre > 0 else centre)
+    if isinstance(geometry, coal.Box):
+        pts = (_BOX_SAMPLES * np.asarray(geometry.halfSide)) @ pose[:3, :3].T + pose[:3, 3]
+        return min(0.0, float(obj.signed_distance(pts).min()))
+    return float(d)
+
+
 def shape_distances(
     hand: Hand,
     obj: GraspObject,
@@ -164,8 +187,7 @@ def shape_distances(
     capsule's axis minimised by the branch and bound of
     :meth:`~pinograsp.objects.GraspObject.segments_min_signed_distance`, to 0.25 mm, for gaps
     below 5 cm; a larger gap is reported as some value above 5 cm); other
-    shapes use coal's distance when apart and the deepest of 27 sample points when they cut in.
-    Used by the pre-grasp and the tests, not in the evaluator's hot path.
+    shapes as the evaluator checks them (:func:`_shape_gap`). Used by the pre-grasp and the tests, not in the evaluator's hot path.
     """
     poses = hand.collision_poses(q, palm)
     index = np.arange(len(poses)) if shapes is None else np.asarray(shapes, int)
@@ -182,16 +204,7 @@ def shape_distances(
             limit = g.radius + cap
             out[slot] = obj.segments_min_signed_distance(p0, p1, limit, exact=True)[0] - g.radius
         else:
-            res.clear()
-            tf = coal.Transform3s(pose[:3, :3], pose[:3, 3])
-            d = coal.distance(obj.bvh, eye, g, tf, req, res)
-            if d > 0 and obj.signed_distance(pose[:3, 3][None])[0] > 0:
-                out[slot] = d
-            elif isinstance(g, coal.Box):
-                pts = (_BOX_SAMPLES * np.asarray(g.halfSide)) @ pose[:3, :3].T + pose[:3, 3]
-                out[slot] = min(float(obj.signed_distance(pts).min()), 0.0)
-            else:
-                out[slot] = min(d, 0.0)
+            out[slot] = _shape_gap(obj, g, pose, req, res, eye)
     return out
 
 
@@ -248,7 +261,6 @@ class GraspEvaluator:
         )
         self.floor = self.objective.lower_bound()
         self._data = hand.model.createData()
-        self._bvh = obj.bvh
         self._eye = coal.Transform3s()
         self._dreq, self._dres = coal.DistanceRequest(), coal.DistanceResult()
         self._pool = ThreadPoolExecutor(max_workers=threads) if threads > 1 else None
@@ -281,10 +293,6 @@ class GraspEvaluator:
         for k in self._capsule_shapes:  # segment ends in the shape's own frame (axis z)
             half = shapes[k].geometry.halfLength
             self._capsule_ends[k] = (np.array([0, 0, -half, 1.0]), np.array([0, 0, half, 1.0]))
-        grid = np.linspace(-1.0, 1.0, 3)
-        self._box_samples = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), -1).reshape(
-            -1, 3
-        )
 
     # ------------------------------------------------------------------ setup helpers
     def _hand_reach(self) -> float:
@@ -408,8 +416,7 @@ class GraspEvaluator:
         objective = np.where(kin_ok, self.objective(eps, nc), np.nan)
         # a force-closure grasp without a squeeze ranks above one that is not force closure:
         # floor - 1 + 0.5 / (1 + shortfall / 1 N), closer to the floor as the shortfall shrinks
-        with np.errstate(divide="ignore"):
-            near = np.where(squeeze_ok, 0.0, 0.5 / (1.0 + shortfall))
+        near = np.where(squeeze_ok, 0.0, 0.5 / (1.0 + shortfall))  # shortfall inf: 0
         quality = np.where(feasible, objective, self.floor - 1.0 - 1000.0 * violation + near)
         timings = {
             "chart": t1 - t0,
@@ -521,18 +528,8 @@ class GraspEvaluator:
                 size = float(threshold[j] - closest[j])
                 violations.append(Violation(kind, shapes[caps[j]].name, size))
         for k in self._other_link_shapes:
-            sh, pose = shapes[k], poses[k]
-            self._dres.clear()
-            tf = coal.Transform3s(pose[:3, :3], pose[:3, 3])
-            d = coal.distance(self._bvh, self._eye, sh.geometry, tf, self._dreq, self._dres)
-            if d > 0:  # apart from the surface, but possibly entirely inside: test its centre
-                centre = obj.signed_distance(pose[:3, 3][None])[0]
-                gap = d if centre > 0 else centre
-            elif isinstance(sh.geometry, coal.Box):
-                pts = (self._box_samples * np.asarray(sh.geometry.halfSide)) @ pose[:3, :3].T
-                gap = min(0.0, float(obj.signed_distance(pts + pose[:3, 3]).min()))
-            else:
-                gap = d
+            sh = shapes[k]
+            gap = _shape_gap(obj, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
             required = self._required_gap[k]
             if gap < required:
                 kind = "penetration" if gap < 0 else "clearance"
