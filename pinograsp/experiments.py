@@ -94,8 +94,10 @@ def _resolve(base_dir: Path, path: str) -> Path:
     return base_dir / p
 
 
-def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
-    """Load hand, object and chart and build the evaluator for a configuration."""
+def load_hand_and_object(
+    config: RunConfig, base_dir: Path | None = None
+) -> tuple[Hand, GraspObject]:
+    """The hand and the object a configuration names."""
     base_dir = base_dir or Path.cwd()
     h = config.hand
     if h.name is not None:
@@ -107,6 +109,13 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
         )
     o = config.object
     obj = load_object(o.name if o.name is not None else _resolve(base_dir, o.path), scale=o.scale)
+    return hand, obj
+
+
+def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
+    """Load hand, object and chart and build the evaluator for a configuration."""
+    base_dir = base_dir or Path.cwd()
+    hand, obj = load_hand_and_object(config, base_dir)
     chart = make_chart(config.chart.kind, obj, **config.chart.options())
     objective = Objective(
         config.objective.kind, config.objective.rho_weight, config.objective.isotropy_weight
@@ -319,10 +328,9 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             "wall_time_s": time.perf_counter() - start,
         }
         if validation is not None:
-            record["validation"] = {
-                k: validation[k]
-                for k in ("holds", "directions_held", "settle_rotation_deg", "candidates")
-            }
+            from .validation import validation_summary
+
+            record["validation"] = validation_summary(validation)
             write_json_atomic(out_dir / "validation.json", validation)
         write_text_atomic(out_dir / "history.csv", _history_csv(result.history))
         write_json_atomic(out_dir / "result.json", record)

@@ -241,7 +241,7 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
     """Validate every finished run of a study directory that has no validation yet; rewrite
     runs.csv and summary.md with the simulated success. Returns the rows."""
     from .experiments import write_json_atomic, write_text_atomic
-    from .validation import RunRecordError, validate_run_dir
+    from .validation import RunRecordError, validate_run_dir, validation_summary
 
     out_dir = Path(out_dir)
     runs_dir = out_dir / "runs"
@@ -252,7 +252,7 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
         record = json.loads((run_dir / "result.json").read_text())
         if "final" in record and "validation" not in record:
             out = validate_run_dir(run_dir, base_dir)
-            record["validation"] = {k: out[k] for k in ("holds", "directions_held")}
+            record["validation"] = validation_summary(out)
             write_json_atomic(run_dir / "result.json", record)
         rows.append(_row(record))
     write_runs_csv(out_dir / "runs.csv", rows)

@@ -65,6 +65,12 @@ def validation_record(result: ValidationResult, plan: GraspPlan, hand: Hand) -> 
     return {**result.to_dict(), "plan": plan_record(hand, plan)}
 
 
+def validation_summary(validation: dict) -> dict:
+    """The ``validation`` entry of result.json from a validation.json dict."""
+    keys = ("holds", "directions_held", "settle_rotation_deg", "candidates")
+    return {k: validation[k] for k in keys if k in validation}
+
+
 def make_validator(config, hand: Hand, obj: GraspObject) -> GraspValidator:
     return validator_for(hand, obj, settings_from_config(config))
 
@@ -76,7 +82,7 @@ def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
         RunRecordError: no result.json or config.yaml, a run that failed or holds no final grasp.
     """
     from .config import read_yaml, validate_run_config
-    from .experiments import build_setup, write_json_atomic
+    from .experiments import load_hand_and_object, write_json_atomic
 
     run_dir = Path(run_dir)
     result_path = run_dir / "result.json"
@@ -95,12 +101,9 @@ def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
             + ")"
         )
     config = validate_run_config(read_yaml(run_dir / "config.yaml"))
-    setup = build_setup(config, base_dir)
-    try:
-        validator = make_validator(config, setup.hand, setup.object)
-        plan, result = validate_grasp(validator, setup.hand, record["final"])
-    finally:
-        setup.evaluator.close()
-    out = validation_record(result, plan, setup.hand)
+    hand, obj = load_hand_and_object(config, base_dir)  # no chart or evaluator needed
+    validator = make_validator(config, hand, obj)
+    plan, result = validate_grasp(validator, hand, record["final"])
+    out = validation_record(result, plan, hand)
     write_json_atomic(run_dir / "validation.json", out)
     return out
