@@ -57,8 +57,7 @@ def main() -> None:
             validator = GraspValidator(setup.hand, setup.object, settings)
             plans, sims, held, lps, hulls = [], [], 0, [], []
             for g in grasps:
-                P = np.array([c.point for c in g.contacts])
-                N = np.array([c.normal for c in g.contacts])
+                P, N = g.contact_points, g.contact_normals
                 t = time.perf_counter()
                 plan = validator.plan(g.q, g.palm, P, N)
                 plans.append(time.perf_counter() - t)

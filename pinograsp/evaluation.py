@@ -89,6 +89,16 @@ class EvaluationResult:
     violations: tuple[Violation, ...] = ()
 
     @property
+    def contact_points(self) -> np.ndarray:
+        """(F, 3) [m] the contact points (object frame)."""
+        return np.array([c.point for c in self.contacts])
+
+    @property
+    def contact_normals(self) -> np.ndarray:
+        """(F, 3) the outward unit normals at the contacts."""
+        return np.array([c.normal for c in self.contacts])
+
+    @property
     def violation(self) -> float:
         """[m] total size of the geometric violations."""
         return float(sum(v.size for v in self.violations if v.kind not in _FLAGS))

@@ -376,8 +376,8 @@ def validate_final(
         plan = planner.plan(
             final.q,
             final.palm,
-            [c.point for c in final.contacts],
-            [c.normal for c in final.contacts],
+            final.contact_points,
+            final.contact_normals,
         )
         return final, None, plan_record(setup.hand, plan)
     validator = make_validator(config, setup.hand, setup.object)
@@ -390,8 +390,8 @@ def validate_final(
         plan, outcome = validator.validate(
             candidate.q,
             candidate.palm,
-            np.array([c.point for c in candidate.contacts]),
-            np.array([c.normal for c in candidate.contacts]),
+            candidate.contact_points,
+            candidate.contact_normals,
         )
         tried.append(
             {

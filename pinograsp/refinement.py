@@ -386,7 +386,7 @@ class GraspRefiner:
         st = self.structure
         obj = ev.object
         F, r, m, K = len(hand.fingers), hand.fingertip_radius, ev.num_edges, s.facets
-        points0 = np.array([c.point for c in start.contacts])
+        points0 = start.contact_points
         faces = obj.closest_points(points0)[0].faces
         normals = obj.face_normals[faces]
         frames, curvature = self.local_surfaces(points0, faces)

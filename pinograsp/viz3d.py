@@ -60,8 +60,7 @@ def pyramid_segments(result, mu: float = 0.4, num_edges: int = 8, length: float 
     Each edge of a contact's pyramid (forces pointing into the object) is drawn from the contact
     point along minus the force, so the pyramid opens away from the surface.
     """
-    points = np.array([c.point for c in result.contacts])
-    normals = np.array([c.normal for c in result.contacts])
+    points, normals = result.contact_points, result.contact_normals
     edges = friction_pyramid(normals, mu, num_edges)  # (F, m, 3), unit normal component
     starts = np.repeat(points, num_edges, axis=0)
     ends = starts - length * edges.reshape(-1, 3)
