@@ -13,6 +13,8 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from .contact import DEFAULT_MU, DEFAULT_NUM_EDGES
+from .contact_models import DEFAULT_TORSION
 from .errors import ConfigError, MissingFileError
 
 
@@ -73,9 +75,25 @@ class ChartConfig(_Section):
 
 
 class ContactConfig(_Section):
-    mu: float = Field(0.4, ge=0)
-    num_edges: int = Field(8, ge=1)
+    """The contact model (``docs/quality.md``; models in :mod:`pinograsp.contact_models`)."""
+
+    model: Literal["point", "soft_finger"] = Field(
+        "point", description="point (Coulomb friction) or soft_finger (plus torsional friction)"
+    )
+    mu: float = Field(DEFAULT_MU, ge=0)
+    num_edges: int = Field(DEFAULT_NUM_EDGES, ge=1)
+    torsion: float = Field(
+        DEFAULT_TORSION, ge=0, description="soft_finger: [m] torsional friction gamma, "
+        "|moment about the normal| <= gamma * normal force"
+    )
     torque_scale: float | None = Field(None, gt=0, description="[m]; null: the object's max radius")
+
+    def model_parameters(self) -> dict[str, Any]:
+        """The keyword arguments of the chosen model."""
+        parameters: dict[str, Any] = {"mu": self.mu, "num_edges": self.num_edges}
+        if self.model == "soft_finger":
+            parameters["torsion"] = self.torsion
+        return parameters
 
 
 class ObjectiveConfig(_Section):

@@ -1,4 +1,7 @@
-"""Point contacts with Coulomb friction: friction pyramids and primitive wrenches (DESIGN's conventions).
+"""Contact geometry: contacts, their frames, friction pyramids, point-contact wrenches, G.
+
+The conventions of ``docs/quality.md``; contact models (point, soft finger, ...) build on these in
+:mod:`pinograsp.contact_models`.
 
 At a contact with outward normal n the finger pushes along the inward normal d = -n. The pyramid of
 m edges and coefficient mu: a = x-axis unless |d_x| >= 0.9 (then the y-axis), t1 = (d x a)/|d x a|,
@@ -14,6 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import QualityInputError
+
+#: the default Coulomb friction coefficient (the paper's) and friction-pyramid edge count
+DEFAULT_MU = 0.4
+DEFAULT_NUM_EDGES = 8
 
 
 @dataclass(frozen=True)
@@ -71,7 +78,9 @@ def contact_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     return d, t1, np.cross(d, t1)
 
 
-def friction_pyramid(normals: np.ndarray, mu: float = 0.4, num_edges: int = 8) -> np.ndarray:
+def friction_pyramid(
+    normals: np.ndarray, mu: float = DEFAULT_MU, num_edges: int = DEFAULT_NUM_EDGES
+) -> np.ndarray:
     """Edges of the linearised friction cones.
 
     Args:
@@ -95,11 +104,11 @@ def friction_pyramid(normals: np.ndarray, mu: float = 0.4, num_edges: int = 8) -
 def primitive_wrenches(
     points: np.ndarray,
     normals: np.ndarray,
-    mu: float = 0.4,
-    num_edges: int = 8,
+    mu: float = DEFAULT_MU,
+    num_edges: int = DEFAULT_NUM_EDGES,
     torque_scale: float = 1.0,
 ) -> np.ndarray:
-    """Primitive contact wrenches w = [f, (p x f) / L].
+    """Primitive point-contact wrenches w = [f, (p x f) / L] (the ``point`` contact model's).
 
     Args:
         points: (k, 3) [m] contact points (object frame, origin at the COM).
@@ -110,11 +119,9 @@ def primitive_wrenches(
     Returns:
         (k * m, 6) wrenches, contact-major (the m edges of contact 0 first).
     """
-    if not torque_scale > 0:
-        raise QualityInputError(f"torque_scale must be > 0, got {torque_scale}")
-    f = friction_pyramid(normals, mu, num_edges)  # (k, m, 3)
-    tau = np.cross(np.asarray(points, dtype=float)[:, None, :], f) / torque_scale
-    return np.concatenate([f, tau], axis=-1).reshape(-1, 6)
+    from .contact_models import PointContact
+
+    return PointContact(mu, num_edges).wrenches(points, normals, torque_scale)
 
 
 def grasp_matrix(points: np.ndarray, torque_scale: float = 1.0) -> np.ndarray:

@@ -33,7 +33,8 @@ import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
 from .charts import Chart
-from .contact import Contact, primitive_wrenches
+from .contact import Contact
+from .contact_models import ContactModel, PointContact
 from .errors import PinograspError
 from .hands import Hand, condition_numbers
 from .objects import GraspObject
@@ -224,7 +225,8 @@ class GraspEvaluator:
     Args:
         hand, obj, chart: what is grasped, by what, and how contacts are searched.
         objective: the objective Q.
-        mu, num_edges: the friction pyramid.
+        contact_model: the contact model of the wrenches (default: point contacts with the
+            paper's friction pyramid, :class:`~pinograsp.contact_models.PointContact`).
         torque_scale: L [m] for epsilon (``None``: the object's max radius); the objective may
             override it (``paper_rescaled`` uses 1 m).
         tolerances: feasibility tolerances.
@@ -241,8 +243,7 @@ class GraspEvaluator:
         obj: GraspObject,
         chart: Chart,
         objective: Objective | None = None,
-        mu: float = 0.4,
-        num_edges: int = 8,
+        contact_model: ContactModel | None = None,
         torque_scale: float | None = None,
         tolerances: Tolerances | None = None,
         palm_range: float | None = None,
@@ -253,7 +254,7 @@ class GraspEvaluator:
             raise PinograspError("the chart was built for another object")
         self.hand, self.object, self.chart = hand, obj, chart
         self.objective = objective or Objective()
-        self.mu, self.num_edges = float(mu), int(num_edges)
+        self.contact_model = contact_model or PointContact()
         self.torque_scale = self.objective.torque_scale(
             obj.torque_scale if torque_scale is None else torque_scale
         )
@@ -399,8 +400,7 @@ class GraspEvaluator:
         eps = np.zeros(n)
         idx = np.flatnonzero(kin_ok)
         wrench_sets = [
-            primitive_wrenches(p[k], nrm[k], self.mu, self.num_edges, self.torque_scale)
-            for k in idx
+            self.contact_model.wrenches(p[k], nrm[k], self.torque_scale) for k in idx
         ]
         if self._pool is not None and len(wrench_sets) > 1:
             eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))

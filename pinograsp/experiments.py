@@ -112,6 +112,13 @@ def load_hand_and_object(
     return hand, obj
 
 
+def contact_model_from_config(config: RunConfig):
+    """The :class:`~pinograsp.contact_models.ContactModel` of ``config.contact``."""
+    from .contact_models import make_contact_model
+
+    return make_contact_model(config.contact.model, **config.contact.model_parameters())
+
+
 def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
     """Load hand, object and chart and build the evaluator for a configuration."""
     base_dir = base_dir or Path.cwd()
@@ -131,8 +138,7 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
         obj,
         chart,
         objective=objective,
-        mu=config.contact.mu,
-        num_edges=config.contact.num_edges,
+        contact_model=contact_model_from_config(config),
         torque_scale=config.contact.torque_scale,
         tolerances=Tolerances(
             f.contact_tolerance,

@@ -50,7 +50,6 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from .casadi_kinematics import CasadiKinematics
-from .contact import friction_pyramid, primitive_wrenches
 from .errors import UnknownNameError
 from .evaluation import EvaluationResult, GraspEvaluator
 from .quality import facet_member_sets
@@ -129,8 +128,9 @@ class GraspRefiner:
     # ------------------------------------------------------------ the NLP's structure (once)
     def _build_structure(self) -> dict:
         ev, hand, s = self.evaluator, self.hand, self.settings
-        F, r, nq, m, K = len(hand.fingers), hand.fingertip_radius, hand.nq, ev.num_edges, s.facets
-        mu, L = ev.mu, ev.torque_scale
+        F, r, nq, K = len(hand.fingers), hand.fingertip_radius, hand.nq, s.facets
+        model, L = ev.contact_model, ev.torque_scale
+        m = model.generators_per_contact
         shapes = hand.collision_shapes
         sample_points = []  # (capsule radius, joint id, point in the joint frame)
         for k in ev._capsule_shapes:
@@ -233,19 +233,11 @@ class GraspRefiner:
             "segment_ends", [q], [ca.horzcat(*ends) if ends else ca.SX(3, 0)]
         )
 
-        # epsilon surrogate: the friction pyramids turn with the local normals
-        angle = 2 * np.pi * np.arange(m) / m
-        wrench_rows = []
-        for i in range(F):
-            d = -normals[i]
-            t1 = P["pyramid_t1"][i, :].T
-            t1 = t1 - ca.dot(t1, d) * d
-            t1 = t1 / ca.norm_2(t1)
-            t2 = ca.cross(d, t1)
-            for j in range(m):
-                f = d + mu * (np.cos(angle[j]) * t1 + np.sin(angle[j]) * t2)
-                wrench_rows.append(ca.horzcat(f.T, (ca.cross(points[i], f) / L).T))
-        W = ca.vertcat(*wrench_rows)  # (F m, 6)
+        # epsilon surrogate: the contact model's wrenches, the friction pyramids turning with the
+        # local normals (the same generator table as the evaluator's numpy wrenches)
+        W = model.symbolic_wrenches(
+            points, normals, [P["pyramid_t1"][i, :].T for i in range(F)], L
+        )  # (F m, 6)
         beta_max, beta_min = P["beta"][0], P["beta"][1]
         if planes:
             # distance from the origin to the least-squares hyperplane a . w = 1 through each
@@ -385,7 +377,9 @@ class GraspRefiner:
         )
         st = self.structure
         obj = ev.object
-        F, r, m, K = len(hand.fingers), hand.fingertip_radius, ev.num_edges, s.facets
+        F, r, K = len(hand.fingers), hand.fingertip_radius, s.facets
+        model = ev.contact_model
+        m = model.generators_per_contact
         points0 = start.contact_points
         faces = obj.closest_points(points0)[0].faces
         normals = obj.face_normals[faces]
@@ -393,10 +387,10 @@ class GraspRefiner:
         z0 = np.concatenate([start.q, start.palm.position, np.zeros(3), np.zeros(2 * F)])
 
         # the hull's facets closest to the origin
-        L, mu = ev.torque_scale, ev.mu
-        pyramid = friction_pyramid(normals, mu, m)  # (F, m, 3)
+        L, mu = ev.torque_scale, model.mu
+        pyramid = model.friction_edges(normals)  # (F, m, 3)
         pyramid_t1 = (pyramid[:, 0, :] + normals) / mu if mu > 0 else frames[:, 0, :]
-        W0 = primitive_wrenches(points0, normals, mu, m, L)
+        W0 = model.wrenches(points0, normals, L)
         hull = ConvexHull(W0, qhull_options="QJ")
         first = max(1, K // 2) if s.exchanges else K  # the rest: room for exchanged facets
         eps0 = max(start.epsilon, 1e-9)
