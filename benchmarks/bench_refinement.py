@@ -21,8 +21,8 @@ import numpy as np
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
 from pinograsp.hands import load_hand
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective
 from pinograsp.refinement import GraspRefiner, RefinementSettings
 from pinograsp.seed import NoFeasibleGraspError, find_seed_grasp
 from pinograsp.studies import StudyConfig, run_study

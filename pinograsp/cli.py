@@ -65,23 +65,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
     config, base = load_run_config(args.config, args.set)
     out = args.out or f"runs/{config.name}"
     outcome = run(config, out, base)
-    r = outcome.result
-    if outcome.status == "interrupted" and "final" not in r:
+    r = outcome.record
+    if outcome.status == "interrupted" and r.final is None:
         print(
             f"interrupted during the seed grasp search; {out}/result.json says so", file=sys.stderr
         )
         return 130
-    i, f = r["initial"], r["final"]
+    i, f = r.initial, r.final
     print(
-        f"{config.name}: {r['hand']} on {r['object']['name']} ({r['chart']} chart, "
-        f"{r['objective']['kind']} objective, {r['method']})\n"
-        f"  initial Q {i['quality']:.6g} (eps {i['epsilon']:.4g}, n_c {i['condition_number']})\n"
-        f"  final   Q {f['quality']:.6g} (eps {f['epsilon']:.4g}, n_c {f['condition_number']}, "
-        f"feasible={f['feasible']})\n"
-        f"  {r['evaluations']} evaluations (+{r['seed_evaluations']} for the seed grasp) in "
-        f"{r['wall_time_s']:.1f} s; status {r['status']}; results in {out}"
+        f"{config.name}: {r.hand} on {r.object.name} ({r.chart} chart, "
+        f"{r.objective['kind']} objective, {r.method})\n"
+        f"  initial Q {i.quality:.6g} (eps {i.epsilon:.4g}, n_c {i.condition_number})\n"
+        f"  final   Q {f.quality:.6g} (eps {f.epsilon:.4g}, n_c {f.condition_number}, "
+        f"feasible={f.feasible})\n"
+        f"  {r.evaluations} evaluations (+{r.seed_evaluations} for the seed grasp) in "
+        f"{r.wall_time_s:.1f} s; status {r.status}; results in {out}"
     )
-    v = r.get("validation")
+    v = r.validation
     if v is not None:
         tried = len(v.get("candidates", []))
         print(
@@ -93,25 +93,28 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    import json
     from pathlib import Path
 
     from .config import read_yaml, validate_run_config
     from .experiments import build_setup, draw_run_figures
+    from .record import read_run_record
 
     run_dir = Path(args.run_dir)
+    record = read_run_record(run_dir)
     config = validate_run_config(read_yaml(run_dir / "config.yaml"))
-    result_path = run_dir / "result.json"
-    if not result_path.is_file():
-        from .errors import MissingFileError
-
-        raise MissingFileError("result file", result_path)
-    record = json.loads(result_path.read_text())
-    if "final" not in record:
-        print(f"{run_dir} holds no grasp (status {record.get('status')})", file=sys.stderr)
+    if record.final is None:
+        print(f"{run_dir} holds no grasp (status {record.status})", file=sys.stderr)
         return 1
     setup = build_setup(config, Path(args.base) if args.base else Path.cwd())
     try:
+        if setup.hand.name != record.hand or setup.object.name != record.object.name:
+            from .record import RunRecordError
+
+            raise RunRecordError(
+                f"{run_dir}/config.yaml describes {setup.hand.name} on {setup.object.name} but "
+                f"result.json holds a grasp of {record.hand} on {record.object.name}; "
+                "the directory mixes two runs"
+            )
         draw_run_figures(setup, record, run_dir)
     finally:
         setup.evaluator.close()

@@ -15,14 +15,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from .contact import DEFAULT_MU, DEFAULT_NUM_EDGES
 from .contact_models import DEFAULT_TORSION
-from .errors import ConfigError, MissingFileError
+from .errors import ConfigError, MissingFileError, PinograspError
+from .objectives import DEFAULT_ISOTROPY_WEIGHT, DEFAULT_RHO_WEIGHT
 
 
-class _Section(BaseModel):
+class ConfigSection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class HandConfig(_Section):
+class HandConfig(ConfigSection):
     """``{name: dlr_hit2}`` or ``{urdf: path, metadata: path}`` (paths relative to the config)."""
 
     name: str | None = None
@@ -42,7 +43,7 @@ class HandConfig(_Section):
         return data
 
 
-class ObjectConfig(_Section):
+class ObjectConfig(ConfigSection):
     """``{name: parallelepiped}`` or ``{path: mesh.stl, scale: 0.001}``."""
 
     name: str | None = None
@@ -60,7 +61,7 @@ class ObjectConfig(_Section):
         return data
 
 
-class ChartConfig(_Section):
+class ChartConfig(ConfigSection):
     kind: Literal["auto", "disc", "direction", "projection"] = "auto"
     removed_face: int = Field(0, ge=0, description="disc: the triangle removed")
     weights: Literal["mean_value", "tutte"] = "mean_value"
@@ -74,7 +75,7 @@ class ChartConfig(_Section):
         return {}
 
 
-class ContactConfig(_Section):
+class ContactConfig(ConfigSection):
     """The contact model (``docs/quality.md``; models in :mod:`pinograsp.contact_models`)."""
 
     model: Literal["point", "soft_finger"] = Field(
@@ -96,13 +97,50 @@ class ContactConfig(_Section):
         return parameters
 
 
-class ObjectiveConfig(_Section):
-    kind: Literal["paper", "paper_rescaled", "weighted"] = "weighted"
-    rho_weight: float = Field(1.0, ge=0)
-    isotropy_weight: float = Field(0.1, ge=0)
+class ObjectiveConfig(ConfigSection):
+    """Q: a preset ``kind`` or ``terms: {name: weight}`` (``docs/quality.md``)."""
+
+    kind: Literal["paper", "paper_rescaled", "weighted", "terms"] = "weighted"
+    rho_weight: float = Field(DEFAULT_RHO_WEIGHT, ge=0, description="weighted: epsilon's weight")
+    isotropy_weight: float = Field(
+        DEFAULT_ISOTROPY_WEIGHT, ge=0, description="weighted: the weight of 1 / n_c"
+    )
+    terms: dict[str, float] | None = Field(
+        None, description="term name -> weight (implies kind: terms); terms: "
+        "epsilon, epsilon_linf, inverse_condition, isotropy, volume"
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _terms_kind(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("terms") is not None:
+            if data.get("kind", "terms") != "terms":
+                raise ValueError(
+                    f"objective.terms goes with kind: terms, not kind: {data['kind']}"
+                )
+            return {**data, "kind": "terms"}
+        return data
+
+    @model_validator(mode="after")
+    def _valid(self) -> ObjectiveConfig:
+        try:
+            self.build()  # unknown term names, unbounded weights: reported with the config's
+        except PinograspError as exc:  # other problems, naming the key
+            raise ValueError(str(exc)) from exc
+        return self
+
+    def build(self):
+        """The :class:`~pinograsp.objectives.Objective` this section describes."""
+        from .objectives import Objective
+
+        if self.kind == "terms":
+            if not self.terms:
+                raise ConfigError("objective kind 'terms' needs objective.terms {name: weight}")
+            return Objective.from_terms(self.terms)
+        return Objective(self.kind, self.rho_weight, self.isotropy_weight)
 
 
-class FeasibilityConfig(_Section):
+class FeasibilityConfig(ConfigSection):
     """What makes a grasp feasible (``docs/evaluation.md``)."""
 
     contact_tolerance: float = Field(0.001, ge=0, description="[m]")
@@ -123,7 +161,7 @@ class FeasibilityConfig(_Section):
     )
 
 
-class SqueezeConfig(_Section):
+class SqueezeConfig(ConfigSection):
     """The hand's servos and the computed squeeze (``docs/validation.md``)."""
 
     stiffness: float | dict[str, float] = Field(
@@ -151,7 +189,7 @@ class SqueezeConfig(_Section):
         return self
 
 
-class ValidationConfig(_Section):
+class ValidationConfig(ConfigSection):
     """The MuJoCo validation of the final grasp (``docs/validation.md``)."""
 
     enabled: bool = True
@@ -182,18 +220,19 @@ class ValidationConfig(_Section):
     )
 
 
-class SeedGraspConfig(_Section):
+class SeedGraspConfig(ConfigSection):
     max_poses: int = Field(2000, ge=1)
     samples_per_pose: int = Field(96, ge=1)
     combinations_per_pose: int = Field(8, ge=1)
 
 
-class OptimizerConfig(_Section):
-    method: Literal["pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic"] = Field(
+class OptimizerConfig(ConfigSection):
+    method: str = Field(
         "pso",
         description="pso; pswarm (PSO + poll step); hybrid (PSO, then IPOPT from the best "
         "distinct particles); pswarm_hybrid (PSwarm, then IPOPT); memetic (PSO with IPOPT on "
-        "the leader whenever an iteration does not improve it, every refine_interval at most)",
+        "the leader whenever an iteration does not improve it, every refine_interval at most); "
+        "the registry: pinograsp.methods.METHODS",
     )
     max_evaluations: int = Field(10_000, ge=1)
     swarm_size: int = Field(42, ge=2)
@@ -226,12 +265,22 @@ class OptimizerConfig(_Section):
         1000, ge=1, description="memetic: evaluations between two refinements at least"
     )
 
+    @model_validator(mode="after")
+    def _method_and_budget(self) -> OptimizerConfig:
+        from .methods import check_budget
 
-class OutputConfig(_Section):
+        try:
+            check_budget(self)  # an unknown method (listing the methods), too small a budget
+        except PinograspError as exc:
+            raise ValueError(str(exc)) from exc
+        return self
+
+
+class OutputConfig(ConfigSection):
     figures: bool = True
 
 
-class RunConfig(_Section):
+class RunConfig(ConfigSection):
     name: str = "run"
     seed: int = 0
     threads: int = Field(2, ge=1, description="threads for the wrench hulls")
@@ -246,6 +295,19 @@ class RunConfig(_Section):
     squeeze: SqueezeConfig = SqueezeConfig()
     validation: ValidationConfig = ValidationConfig()
     output: OutputConfig = OutputConfig()
+
+    @model_validator(mode="after")
+    def _refinable(self) -> RunConfig:
+        from .methods import get_method
+
+        if get_method(self.optimizer.method).refines:
+            from .refinement import check_refinable
+
+            try:
+                check_refinable(self.objective.build())
+            except PinograspError as exc:
+                raise ValueError(str(exc)) from exc
+        return self
 
 
 def check_keys(

@@ -36,9 +36,10 @@ from .charts import Chart
 from .contact import Contact
 from .contact_models import ContactModel, PointContact
 from .errors import PinograspError
-from .hands import Hand, condition_numbers
+from .hands import Hand
+from .objectives import GraspMeasures, Objective, get_term
 from .objects import GraspObject
-from .quality import FORCE_CLOSURE_RTOL, Objective, clears_force_closure, epsilon_of_wrenches
+from .quality import FORCE_CLOSURE_RTOL, clears_force_closure, epsilon_of_wrenches
 from .spatial import PalmPose
 
 #: violation kinds that are flags (size 1.0), not distances
@@ -396,7 +397,7 @@ class GraspEvaluator:
         kin_ok = violation == 0
         nc = np.full(n, np.inf)
         if kin_ok.any():
-            nc[kin_ok] = condition_numbers(J_contact[kin_ok], hand._block_index)
+            nc[kin_ok] = hand.jacobian_condition_numbers(J_contact[kin_ok])
         eps = np.zeros(n)
         idx = np.flatnonzero(kin_ok)
         wrench_sets = [
@@ -423,7 +424,18 @@ class GraspEvaluator:
                 squeeze_ok[k] = shortfall[k] <= 1e-6
         t5 = time.perf_counter()
         feasible = kin_ok & fc & squeeze_ok
-        objective = np.where(kin_ok, self.objective(eps, nc), np.nan)
+        extra = {}
+        for name in self.objective.extra_terms:  # terms beyond epsilon and 1 / n_c
+            term, values = get_term(name), np.zeros(n)
+            for k, W in zip(idx, wrench_sets, strict=True):
+                values[k] = term.value(
+                    GraspMeasures(
+                        p[k], nrm[k], W, eps[k], nc[k], self.contact_model, self.torque_scale
+                    )
+                )
+            extra[name] = values
+        t6 = time.perf_counter()
+        objective = np.where(kin_ok, self.objective(eps, nc, extra), np.nan)
         # a force-closure grasp without a squeeze ranks above one that is not force closure:
         # floor - 1 + 0.5 / (1 + shortfall / 1 N), closer to the floor as the shortfall shrinks
         near = np.where(squeeze_ok, 0.0, 0.5 / (1.0 + shortfall))  # shortfall inf: 0
@@ -435,6 +447,7 @@ class GraspEvaluator:
             "checks_other": (t3 - t2) - t_coal,
             "hull": t4 - t3,
             "squeeze": t5 - t4,
+            "terms": t6 - t5,
         }
         for key, value in timings.items():
             self.timings[key] = self.timings.get(key, 0.0) + value

@@ -9,12 +9,9 @@ computed so far on disk (status ``interrupted``).
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
@@ -24,39 +21,16 @@ import yaml
 from .archive import DistinctArchive
 from .charts import Chart, make_chart
 from .config import RunConfig
-from .errors import ConfigError
 from .evaluation import EvaluationResult, GraspEvaluator, Tolerances
+from .files import write_json_atomic, write_text_atomic
 from .hands import Hand, load_hand
+from .methods import BoxProblem, run_method
 from .objects import GraspObject, load_object
-from .optimizers import (
-    HistoryPoint,
-    OptimizationResult,
-    PatternSearchSettings,
-    PSOSettings,
-    run_pso,
-)
-from .quality import Objective
+from .optimizers import OptimizationResult
+from .record import RunRecord, parse_run_record, write_run_record
 from .seed import NoFeasibleGraspError, find_seed_grasp
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
-
-
-# ---------------------------------------------------------------------- atomic files
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_json_atomic(path: Path, data: dict) -> None:
-    write_text_atomic(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -124,9 +98,7 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
     base_dir = base_dir or Path.cwd()
     hand, obj = load_hand_and_object(config, base_dir)
     chart = make_chart(config.chart.kind, obj, **config.chart.options())
-    objective = Objective(
-        config.objective.kind, config.objective.rho_weight, config.objective.isotropy_weight
-    )
+    objective = config.objective.build()
     f = config.feasibility
     planner = None
     if f.squeeze:
@@ -180,9 +152,15 @@ def grasp_record(setup: RunSetup, result: EvaluationResult) -> dict:
 # ---------------------------------------------------------------------- running
 @dataclass
 class RunOutcome:
+    """What :func:`run` did: its status, where, and the result.json mapping it wrote."""
+
     status: str
     out_dir: Path
     result: dict
+
+    @property
+    def record(self) -> RunRecord:
+        return parse_run_record(self.result, str(self.out_dir / "result.json"))
 
 
 def _history_csv(history) -> str:
@@ -216,21 +194,13 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             "isotropy_weight": config.objective.isotropy_weight,
             "mu": config.contact.mu,
             "num_edges": config.contact.num_edges,
+            "terms": ev.objective.term_weights,
         },
+        "contact": ev.contact_model.describe(),
         "seed": config.seed,
         "method": config.optimizer.method,
         "versions": library_versions(),
     }
-    opt = config.optimizer
-    # the hybrid keeps part of the budget for the refinements' exact evaluations
-    refined = opt.method in ("hybrid", "pswarm_hybrid")
-    reserve = opt.refine_starts * (opt.refine_rounds + 1) if refined else 0
-    if reserve and opt.max_evaluations - reserve < opt.swarm_size:
-        ev.close()
-        raise ConfigError(
-            f"hybrid needs max_evaluations >= swarm_size + {reserve} (the refinements' "
-            "exact evaluations)"
-        )
     try:
         try:
             seed = find_seed_grasp(
@@ -247,7 +217,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
                 "stage": "seed_grasp",
                 "wall_time_s": time.perf_counter() - start,
             }
-            write_json_atomic(out_dir / "result.json", record)
+            record = write_run_record(out_dir / "result.json", record)
             return RunOutcome("interrupted", out_dir, record)
         except NoFeasibleGraspError as exc:  # recorded, then raised to the caller
             record = {
@@ -258,19 +228,9 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
                 "evaluations": exc.evaluations,
                 "wall_time_s": time.perf_counter() - start,
             }
-            write_json_atomic(out_dir / "result.json", record)
+            record = write_run_record(out_dir / "result.json", record)
             raise
 
-        opt = config.optimizer
-        settings = PSOSettings(
-            swarm_size=opt.swarm_size,
-            max_evaluations=opt.max_evaluations,
-            c1=opt.c1,
-            c2=opt.c2,
-            inertia_start=opt.inertia_start,
-            inertia_end=opt.inertia_end,
-            velocity_clamp=opt.velocity_clamp,
-        )
         last_checkpoint = [0.0]
 
         def checkpoint(partial: OptimizationResult) -> None:
@@ -278,21 +238,6 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             if now - last_checkpoint[0] > 2.0:  # at most every two seconds
                 write_text_atomic(out_dir / "history.csv", _history_csv(partial.history))
                 last_checkpoint[0] = now
-
-        pattern = (
-            PatternSearchSettings(opt.poll_alpha_start, opt.poll_expand, opt.poll_contract)
-            if opt.method in ("pswarm", "pswarm_hybrid")
-            else None
-        )
-        if reserve:
-            settings = replace(settings, max_evaluations=opt.max_evaluations - reserve)
-        local_search = None
-        if opt.method == "memetic":  # IPOPT on the leader whenever the swarm stalls
-            refiner = make_refiner(ev, opt)
-
-            def local_search(x: np.ndarray) -> tuple[np.ndarray, float, int]:
-                out = refiner.refine(x)
-                return out.x, float(out.result.quality), out.exact_evaluations
 
         # the best distinct feasible grasps of the whole search, for the final validation
         archive = DistinctArchive(ev.lower, ev.upper, config.validation.candidates)
@@ -302,22 +247,18 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             archive.update(X, batch.quality, batch.feasible)
             return batch.quality
 
-        result = run_pso(
-            objective,
+        problem = BoxProblem(
             ev.lower,
             ev.upper,
-            settings,
-            rng,
+            objective,
+            budget=config.optimizer.max_evaluations,
             seeds=seed.x[None],
-            progress_label=config.name,
+            label=config.name,
             on_iteration=checkpoint,
-            pattern_search=pattern,
-            local_search=local_search,
-            local_interval=opt.refine_interval,
-            local_cost=opt.refine_rounds + 1,
+            evaluator=ev,
+            start_time=start,
         )
-        if refined and result.status == "completed":
-            result = refine_swarm(ev, result, opt, start)
+        result = run_method(problem, config.optimizer, rng)
         final = ev.evaluate(result.x)
         if final.quality < seed.result.quality:  # cannot happen with an elitist swarm
             final = seed.result
@@ -339,7 +280,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             record["validation"] = validation_summary(validation)
             write_json_atomic(out_dir / "validation.json", validation)
         write_text_atomic(out_dir / "history.csv", _history_csv(result.history))
-        write_json_atomic(out_dir / "result.json", record)
+        record = write_run_record(out_dir / "result.json", record)
         if config.output.figures:
             draw_run_figures(setup, record, out_dir, result.history)
         return RunOutcome(result.status, out_dir, record)
@@ -415,91 +356,24 @@ def validate_final(
     return candidate, record, plan_record(setup.hand, plan)
 
 
-def make_refiner(ev: GraspEvaluator, opt):
-    """The IPOPT refiner of a run's ``optimizer.refine_*`` settings."""
-    from .refinement import GraspRefiner, RefinementSettings
-
-    return GraspRefiner(
-        ev,
-        RefinementSettings(
-            rounds=opt.refine_rounds,
-            facets=opt.refine_facets,
-            max_iterations=opt.refine_max_iterations,
-            trust_radius=opt.refine_trust_radius,
-            surface_model=opt.refine_surface_model,
-            epsilon_model=opt.refine_epsilon_model,
-            hessian=opt.refine_hessian,
-        ),
-    )
-
-
-def refine_swarm(
-    ev: GraspEvaluator, result: OptimizationResult, opt, start: float
-) -> OptimizationResult:
-    """The hybrid's second stage: IPOPT from the best distinct feasible particles."""
-    refiner = make_refiner(ev, opt)
-    span = ev.upper - ev.lower
-    order = np.argsort(-result.swarm_quality)
-    starts: list[tuple[np.ndarray, float]] = []
-    for k in order:
-        x, qk = result.swarm_x[k], float(result.swarm_quality[k])
-        if qk < ev.floor:
-            break  # the rest are infeasible
-        if all(np.abs((x - y) / span).max() > 0.02 for y, _ in starts):  # distinct particles
-            starts.append((x, qk))
-        if len(starts) == opt.refine_starts:
-            break
-    best_x, best_q = result.x, result.quality
-    history = list(result.history)
-    evaluations = result.evaluations
-    records = []
-    for x, qk in starts:
-        out = refiner.refine(x)
-        evaluations += out.exact_evaluations  # the start's re-scoring and one per round
-        records.append(
-            {
-                "start_quality": qk,
-                "final_quality": float(out.result.quality),
-                "improved": out.improved,
-                "ipopt_status": out.ipopt_status,
-                "ipopt_iterations": out.ipopt_iterations,
-                "steps": out.steps,
-                "wall_time_s": out.wall_time_s,
-            }
-        )
-        if out.result.quality > best_q:
-            best_x, best_q = out.x, out.result.quality
-        history.append(HistoryPoint(evaluations, time.perf_counter() - start, best_q))
-    info = dict(result.info, pso_evaluations=result.evaluations, refinements=records)
-    return OptimizationResult(
-        x=best_x,
-        quality=best_q,
-        evaluations=evaluations,
-        wall_time_s=result.wall_time_s + sum(r["wall_time_s"] for r in records),
-        status=result.status,
-        history=history,
-        method=opt.method,
-        info=info,
-    )
-
-
-def draw_run_figures(setup: RunSetup, record: dict, out_dir: Path, history=None) -> None:
+def draw_run_figures(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> None:
     """grasp_initial.png, grasp_final.png and convergence.png from a result record."""
     from .contact import Contact
-    from .spatial import PalmPose
     from .viz import save_convergence_figure, save_grasp_figure
 
+    if isinstance(record, dict):
+        record = parse_run_record(record)
     c = setup.config
+    model = setup.evaluator.contact_model
     for key in ("initial", "final"):
-        g = record[key]
-        palm = PalmPose.from_quaternion_xyzw(
-            g["palm_pose"]["position"], g["palm_pose"]["quaternion_xyzw"]
-        )
-        q = setup.hand.q_from_joint_positions(g["joint_positions"])
-        contacts = [Contact(k["finger"], k["point"], k["normal"]) for k in g["contacts"]]
-        nc = g["condition_number"]
+        g = getattr(record, key)
+        if g is None:
+            continue
+        q, palm = g.configuration(setup.hand)
+        contacts = [Contact(k.finger, k.point, k.normal) for k in g.contacts]
+        nc = g.condition_number
         title = (
-            f"{c.name}: {key} Q = {g['quality']:.4g}, eps = {g['epsilon']:.3g}, "
+            f"{c.name}: {key} Q = {g.quality:.4g}, eps = {g.epsilon:.3g}, "
             f"n_c = {'inf' if nc is None else format(nc, '.4g')}"
         )
         save_grasp_figure(
@@ -509,8 +383,8 @@ def draw_run_figures(setup: RunSetup, record: dict, out_dir: Path, history=None)
             q,
             palm,
             contacts,
-            c.contact.mu,
-            c.contact.num_edges,
+            model.mu,
+            model.num_edges,
             title,
         )
     if history is None:

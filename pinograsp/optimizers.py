@@ -1,4 +1,4 @@
-"""Optimisers behind one small interface: ``optimize(problem, x0, settings, rng) -> OptimizationResult``.
+"""The particle-swarm loop and its settings; the methods built on it are in :mod:`pinograsp.methods`.
 
 ``pso``: global-best particle swarm (Kennedy & Eberhart) with the paper's defaults: 42 particles,
 c1 = c2 = 0.5, inertia falling linearly from 0.9 to 0.4 over the evaluation budget, 10,000
@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import ConfigError
+
 
 @dataclass(frozen=True)
 class PSOSettings:
@@ -35,9 +37,9 @@ class PSOSettings:
 
     def __post_init__(self) -> None:
         if self.swarm_size < 2:
-            raise ValueError("swarm_size must be at least 2")
+            raise ConfigError("swarm_size must be at least 2")
         if self.max_evaluations < self.swarm_size:
-            raise ValueError("max_evaluations must be at least swarm_size")
+            raise ConfigError("max_evaluations must be at least swarm_size")
 
 
 @dataclass(frozen=True)

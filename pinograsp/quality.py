@@ -1,6 +1,8 @@
-"""Grasp quality: Ferrari-Canny epsilon, force closure, SynGrasp-style indices and the objective Q.
+"""Grasp quality: Ferrari-Canny epsilon, force closure, the wrench-space volume, SynGrasp-style indices.
 
-Conventions (DESIGN): point contacts with Coulomb friction linearised by m-edge pyramids
+The objective Q that combines them lives in :mod:`pinograsp.objectives`.
+
+Conventions (``docs/quality.md``): point contacts with Coulomb friction linearised by m-edge pyramids
 (:mod:`pinograsp.contact`), primitive wrenches w = [f, (p x f)/L] with L the torque scale.
 
 - ``ferrari_canny(..., norm="L1")``: the radius of the largest origin-centred ball inside the convex
@@ -22,13 +24,13 @@ remaining qhull failure is reported as 0 with a :class:`DegenerateWrenchWarning`
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .contact import check_contacts, grasp_matrix, primitive_wrenches
 from .errors import QualityInputError, UnknownNameError
+from .objectives import Objective  # noqa: F401  (its home: pinograsp.objectives)
 
 _RANK_RTOL = 1e-9
 
@@ -117,6 +119,24 @@ def origin_strictly_inside(W: np.ndarray, tol: float = 1e-9) -> bool:
         method="highs",
     )
     return res.status == 0 and -res.fun > tol
+
+
+def wrench_space_volume(W: np.ndarray) -> float:
+    """6-D volume of conv(W), W (n, 6) (GraspIt!'s volume metric); 0 when rank(W) < 6.
+
+    Units: (N per unit normal force)^3 (N m / L)^3. Invariant under rotating the whole grasp.
+    """
+    if len(W) <= W.shape[1] or not _full_rank(W):
+        return 0.0
+    try:
+        return float(ConvexHull(W, qhull_options="QJ").volume)
+    except (QhullError, ValueError) as exc:
+        warnings.warn(
+            f"qhull failed on the wrench set ({exc}); volume = 0",
+            DegenerateWrenchWarning,
+            stacklevel=2,
+        )
+        return 0.0
 
 
 def _hull_vertices(points: np.ndarray) -> np.ndarray:
@@ -248,51 +268,6 @@ def uniformity_of_transformation(points, H, torque_scale=None) -> float:
     if len(sv) < 6 or sv[-1] <= _RANK_RTOL * sv[0]:
         return float("inf")
     return float(sv[0] / sv[-1])
-
-
-# ---------------------------------------------------------------------- the objective Q
-@dataclass(frozen=True)
-class Objective:
-    """The grasp objective Q (to maximise) in one of DESIGN's named kinds.
-
-    - ``paper``: Q = rho - 1000 / n_c(H), the paper's formula read literally (rho = epsilon with the
-      configured torque scale). Maximising it rewards a *large* condition number.
-    - ``paper_rescaled``: Q = 1000 rho - 1 / n_c(H) with rho computed with torque scale 1 m (torques
-      in metres about the COM, no length normalisation): the reading that fits the paper's range.
-    - ``weighted`` (default): Q = rho_weight * rho + isotropy_weight / n_c(H), rewarding isotropy.
-
-    1 / n_c is 0 at a singular configuration (n_c = inf).
-    """
-
-    kind: str = "weighted"
-    rho_weight: float = 1.0
-    isotropy_weight: float = 0.1
-
-    KINDS = ("paper", "paper_rescaled", "weighted")
-
-    def __post_init__(self) -> None:
-        if self.kind not in self.KINDS:
-            raise UnknownNameError("objective kind", self.kind, self.KINDS)
-
-    def lower_bound(self) -> float:
-        """The lowest Q a grasp can have (rho >= 0, 0 <= 1/n_c <= 1): the infeasible scores' floor."""
-        if self.kind == "paper":
-            return -1000.0
-        if self.kind == "paper_rescaled":
-            return -1.0
-        return min(0.0, self.isotropy_weight) + min(0.0, self.rho_weight)
-
-    def torque_scale(self, configured: float) -> float:
-        """The torque scale [m] that epsilon must use for this kind."""
-        return 1.0 if self.kind == "paper_rescaled" else float(configured)
-
-    def __call__(self, rho: float | np.ndarray, condition_number: float | np.ndarray):
-        inv = 1.0 / np.asarray(condition_number, dtype=float)  # inf -> 0
-        if self.kind == "paper":
-            return rho - 1000.0 * inv
-        if self.kind == "paper_rescaled":
-            return 1000.0 * np.asarray(rho) - inv
-        return self.rho_weight * np.asarray(rho) + self.isotropy_weight * inv
 
 
 def facet_member_sets(W: np.ndarray, hull, count: int, tol: float = 1e-7) -> list:

@@ -50,8 +50,9 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from .casadi_kinematics import CasadiKinematics
-from .errors import UnknownNameError
+from .errors import PinograspError, UnknownNameError
 from .evaluation import EvaluationResult, GraspEvaluator
+from .objectives import TERMS, Objective, get_term
 from .quality import facet_member_sets
 from .spatial import PalmPose, segment_closest_parameters
 from .symbolic import ParameterPacker, gram_extremes, rotation_exp
@@ -100,6 +101,39 @@ class RefinementResult:
     wall_time_s: float = 0.0
 
 
+class RefinementError(PinograspError):
+    """The refinement cannot optimise this objective (a term without a smooth surrogate)."""
+
+
+def check_refinable(objective: Objective) -> None:
+    """Raise :class:`RefinementError` when a weighted term of ``objective`` has no surrogate."""
+    missing = [
+        name
+        for name, w in objective.term_weights.items()
+        if w != 0 and get_term(name).surrogate is None
+    ]
+    if missing:
+        smooth = sorted(n for n, t in TERMS.items() if t.surrogate is not None)
+        raise RefinementError(
+            f"objective term {missing[0]!r} has no smooth surrogate, so the IPOPT refinement "
+            f"(methods hybrid, pswarm_hybrid, memetic) cannot optimise it; terms it can: "
+            f"{', '.join(smooth)} (or use pso / pswarm)"
+        )
+
+
+def objective_surrogate(objective: Objective, measures: dict):
+    """The smooth stand-in of Q: sum of weight x the symbolic measure each term names."""
+    check_refinable(objective)
+    total = None
+    for name, w in objective.term_weights.items():
+        if w == 0:
+            continue
+        x = measures[get_term(name).surrogate]
+        part = x if w == 1.0 else w * x
+        total = part if total is None else total + part
+    return total if total is not None else ca.SX(0)
+
+
 def _why(result: EvaluationResult) -> str:
     """The kinds of violation of an infeasible result ('' when feasible)."""
     return ", ".join(sorted({v.kind for v in result.violations}))
@@ -117,6 +151,7 @@ class GraspRefiner:
     """
 
     def __init__(self, evaluator: GraspEvaluator, settings: RefinementSettings | None = None):
+        check_refinable(evaluator.objective)
         self.evaluator = evaluator
         self.settings = settings or RefinementSettings()
         self.hand = evaluator.hand
@@ -271,13 +306,7 @@ class GraspRefiner:
         bottom = -ca.logsumexp(-b_eig * ca.vertcat(*lam_min)) / b_eig
         iota = ca.sqrt(ca.fmax(bottom, 0) / top + 1e-16)  # ~ sigma_min / sigma_max = 1 / n_c
 
-        kind = ev.objective.kind
-        if kind == "paper":
-            surrogate = eps_s - 1000.0 * iota
-        elif kind == "paper_rescaled":
-            surrogate = 1000.0 * eps_s - iota
-        else:
-            surrogate = ev.objective.rho_weight * eps_s + ev.objective.isotropy_weight * iota
+        surrogate = objective_surrogate(ev.objective, {"epsilon": eps_s, "inverse_condition": iota})
         tip_poses = [self._kin.frame_pose(q, f.tip_frame, poses) for f in hand.fingers]
         return {
             "z": z,

@@ -29,8 +29,16 @@ import numpy as np
 import yaml
 from pydantic import Field
 
-from .config import RunConfig, _Section, check_keys, read_yaml, set_override, validate_run_config
+from .config import (
+    ConfigSection,
+    RunConfig,
+    check_keys,
+    read_yaml,
+    set_override,
+    validate_run_config,
+)
 from .errors import ConfigError, PinograspError
+from .record import RunRecord, parse_run_record, read_run_record, write_run_record
 
 RUNS_COLUMNS = [
     "method",
@@ -49,12 +57,12 @@ RUNS_COLUMNS = [
 ]
 
 
-class ExecutorConfig(_Section):
+class ExecutorConfig(ConfigSection):
     kind: Literal["local", "dask"] = "local"
     address: str | None = None
 
 
-class StudyConfig(_Section):
+class StudyConfig(ConfigSection):
     """A study: ``base`` (a run configuration, inline or a path) and the axes to sweep."""
 
     name: str = "study"
@@ -113,15 +121,19 @@ def expand_runs(study: StudyConfig, base_dir: Path) -> list[tuple[str, RunConfig
 
 def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool = False) -> dict:
     """Worker: one run (skipped when already completed, or failed and not retried); its row."""
-    from .experiments import run, write_json_atomic
+    from .experiments import run
+    from .record import RunRecordError
     from .seed import NoFeasibleGraspError
 
     out = Path(out_dir)
     result_path = out / "result.json"
     if result_path.is_file():
-        record = json.loads(result_path.read_text())
-        if record.get("status") == "completed" or (
-            record.get("status") == "failed" and not retry_failed
+        try:
+            record = read_run_record(result_path)
+        except RunRecordError:  # truncated or foreign: the run is redone
+            record = None
+        if record is not None and (
+            record.status == "completed" or (record.status == "failed" and not retry_failed)
         ):
             return _row(record)
     config = validate_run_config(config_dict)
@@ -129,7 +141,7 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
     try:
         outcome = run(config, out, Path(base_dir))
     except NoFeasibleGraspError:  # run() has recorded it, with the seed search's evaluations
-        return _row(json.loads(result_path.read_text()))
+        return _row(read_run_record(result_path))
     except PinograspError as exc:  # before run() had a record to write (a mesh, a hand)
         record = {
             "name": config.name,
@@ -143,41 +155,38 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
             "evaluations": 0,
             "wall_time_s": time.perf_counter() - start,
         }
-        write_json_atomic(result_path, record)
-        return _row(record)
-    return _row(outcome.result)
+        return _row(parse_run_record(write_run_record(result_path, record)))
+    return _row(outcome.record)
 
 
-def _row(record: dict) -> dict:
-    """The runs.csv row of a result.json record (NaN qualities for a failed run)."""
+def _row(record: RunRecord) -> dict:
+    """The runs.csv row of a run record (NaN qualities for a failed run)."""
     row = {
-        "method": record["method"],
-        "object": record["object"]["name"],
-        "hand": record["hand"],
-        "seed": record["seed"],
+        "method": record.method,
+        "object": record.object.name,
+        "hand": record.hand,
+        "seed": record.seed,
         "final_quality": math.nan,
         "final_epsilon": math.nan,
         "final_condition_number": math.nan,
         "feasible": False,
-        "evaluations": record.get("evaluations", 0),
-        "wall_time_s": record["wall_time_s"],
-        "status": record["status"],
-        "error": record.get("error", ""),
+        "evaluations": record.evaluations,
+        "wall_time_s": record.wall_time_s,
+        "status": record.status,
+        "error": record.error or "",
         "holds": "",
         "directions_held": "",
     }
-    validation = record.get("validation")
+    validation = record.validation
     if isinstance(validation, dict) and "holds" in validation:
         row.update(holds=bool(validation["holds"]), directions_held=validation["directions_held"])
-    final = record.get("final")
+    final = record.final
     if final is not None:
         row.update(
-            final_quality=final["quality"],
-            final_epsilon=final["epsilon"],
-            final_condition_number=final["condition_number"]
-            if final["condition_number"] is not None
-            else math.inf,
-            feasible=final["feasible"],
+            final_quality=final.quality,
+            final_epsilon=final.epsilon,
+            final_condition_number=final.condition,
+            feasible=final.feasible,
         )
     return row
 
@@ -208,7 +217,7 @@ def run_study(
 
     Returns one row per run (``RUNS_COLUMNS`` plus ``error``, the message of a failed run).
     """
-    from .experiments import write_text_atomic
+    from .files import write_text_atomic
 
     base_dir = base_dir or Path.cwd()
     out_dir = Path(out_dir)
@@ -240,7 +249,7 @@ def run_study(
 def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
     """Validate every finished run of a study directory that has no validation yet; rewrite
     runs.csv and summary.md with the simulated success. Returns the rows."""
-    from .experiments import write_json_atomic, write_text_atomic
+    from .files import write_text_atomic
     from .validation import RunRecordError, validate_run_dir, validation_summary
 
     out_dir = Path(out_dir)
@@ -249,11 +258,11 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
         raise RunRecordError(f"{out_dir} has no runs/ directory: not a pinograsp study")
     rows = []
     for run_dir in sorted(p for p in runs_dir.iterdir() if (p / "result.json").is_file()):
-        record = json.loads((run_dir / "result.json").read_text())
-        if "final" in record and "validation" not in record:
+        record = read_run_record(run_dir)
+        if record.final is not None and record.validation is None:
             out = validate_run_dir(run_dir, base_dir)
-            record["validation"] = validation_summary(out)
-            write_json_atomic(run_dir / "result.json", record)
+            record.validation = validation_summary(out)
+            write_run_record(run_dir / "result.json", record)
         rows.append(_row(record))
     write_runs_csv(out_dir / "runs.csv", rows)
     write_text_atomic(out_dir / "summary.md", summary_markdown(rows))
@@ -261,7 +270,7 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
 
 
 def write_runs_csv(path: Path, rows: list[dict]) -> None:
-    from .experiments import write_text_atomic
+    from .files import write_text_atomic
 
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=RUNS_COLUMNS, extrasaction="ignore")

@@ -9,22 +9,16 @@ See ``docs/validation.md``.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-import numpy as np
-
-from .errors import PinograspError
 from .hands import Hand
 from .objects import GraspObject
 from .plan import GraspPlan
+from .record import GraspRecord, RunRecordError, read_run_record
 from .sim.protocol import ValidationResult
 from .sim.validator import GraspValidator, settings_from_config, validator_for
-from .spatial import PalmPose
 
-
-class RunRecordError(PinograspError):
-    """A run directory that cannot be validated (no final grasp, a failed run, bad files)."""
+__all__ = ["RunRecordError", "grasp_from_record", "validate_run_dir", "validation_summary"]
 
 
 def plan_record(hand: Hand, plan: GraspPlan) -> dict:
@@ -40,22 +34,19 @@ def plan_record(hand: Hand, plan: GraspPlan) -> dict:
     }
 
 
-def grasp_from_record(hand: Hand, grasp: dict):
+def grasp_from_record(hand: Hand, grasp: GraspRecord | dict):
     """(q (nq,), palm, points (F, 3), normals (F, 3)) of a result.json grasp entry."""
-    try:
-        palm = PalmPose.from_quaternion_xyzw(
-            grasp["palm_pose"]["position"], grasp["palm_pose"]["quaternion_xyzw"]
-        )
-        q = hand.q_from_joint_positions(grasp["joint_positions"])
-        points = np.array([c["point"] for c in grasp["contacts"]], float)
-        normals = np.array([c["normal"] for c in grasp["contacts"]], float)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise RunRecordError(f"the grasp record is incomplete or malformed: {exc!r}") from exc
-    return q, palm, points, normals
+    if isinstance(grasp, dict):
+        try:
+            grasp = GraspRecord.model_validate(grasp)
+        except ValueError as exc:
+            raise RunRecordError(f"the grasp record is incomplete or malformed: {exc}") from exc
+    q, palm = grasp.configuration(hand)
+    return q, palm, grasp.points, grasp.normals
 
 
 def validate_grasp(
-    validator: GraspValidator, hand: Hand, grasp: dict
+    validator: GraspValidator, hand: Hand, grasp: GraspRecord | dict
 ) -> tuple[GraspPlan, ValidationResult]:
     q, palm, points, normals = grasp_from_record(hand, grasp)
     return validator.validate(q, palm, points, normals)
@@ -82,28 +73,15 @@ def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
         RunRecordError: no result.json or config.yaml, a run that failed or holds no final grasp.
     """
     from .config import read_yaml, validate_run_config
-    from .experiments import load_hand_and_object, write_json_atomic
+    from .experiments import load_hand_and_object
+    from .files import write_json_atomic
 
     run_dir = Path(run_dir)
-    result_path = run_dir / "result.json"
-    if not result_path.is_file():
-        raise RunRecordError(f"{run_dir} has no result.json: not a pinograsp run directory")
-    try:
-        record = json.loads(result_path.read_text())
-    except (OSError, ValueError) as exc:
-        raise RunRecordError(f"{result_path} is not readable JSON: {exc}") from exc
-    if not isinstance(record, dict):
-        raise RunRecordError(f"{result_path} does not hold a run record")
-    if "final" not in record:
-        raise RunRecordError(
-            f"{run_dir} holds no final grasp (status {record.get('status', 'unknown')}"
-            + (f": {record['error']}" if record.get("error") else "")
-            + ")"
-        )
+    final = read_run_record(run_dir).require_final(str(run_dir))
     config = validate_run_config(read_yaml(run_dir / "config.yaml"))
     hand, obj = load_hand_and_object(config, base_dir)  # no chart or evaluator needed
     validator = make_validator(config, hand, obj)
-    plan, result = validate_grasp(validator, hand, record["final"])
+    plan, result = validate_grasp(validator, hand, final)
     out = validation_record(result, plan, hand)
     write_json_atomic(run_dir / "validation.json", out)
     return out

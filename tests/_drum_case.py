@@ -17,8 +17,8 @@ import trimesh
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
 from pinograsp.hands import load_hand
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective
 from pinograsp.spatial import PalmPose
 
 RADIUS = 0.04  # [m]

@@ -42,7 +42,7 @@ def test_wrong_type_and_value():
         validate_run_config({"optimizer": {"max_evaluations": "many"}})
     with pytest.raises(
         ConfigError,
-        match=r"objective.kind: Input should be 'paper', 'paper_rescaled' or 'weighted'",
+        match=r"objective.kind: Input should be 'paper', 'paper_rescaled', 'weighted' or 'terms'",
     ):
         validate_run_config({"objective": {"kind": "best"}})
     with pytest.raises(

@@ -9,8 +9,9 @@ from conftest import assert_close
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective, ferrari_canny
+from pinograsp.quality import ferrari_canny
 from pinograsp.seed import NoFeasibleGraspError, find_seed_grasp
 
 

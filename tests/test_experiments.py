@@ -13,8 +13,9 @@ from conftest import assert_close
 
 import pinograsp as pg
 from pinograsp.cli import main
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective, ferrari_canny
+from pinograsp.quality import ferrari_canny
 from pinograsp.spatial import PalmPose
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
@@ -268,7 +269,10 @@ def test_hybrid_budget_too_small(tmp_path, capsys):
         "seed=4",
     )
     assert code == 2
-    assert "hybrid needs max_evaluations >= swarm_size + 12" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "max_evaluations = 45 is too small for method 'hybrid'" in err
+    assert "swarm_size (42) + 12" in err
+    assert not (tmp_path / "o").exists()  # refused before anything was written or searched
 
 
 def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pinograsp.errors import ConfigError
 from pinograsp.optimizers import PSOSettings, inertia, pso_velocity, run_pso
 
 
@@ -100,9 +101,9 @@ def test_ctrl_c_returns_what_was_found():
 
 
 def test_settings_are_checked():
-    with pytest.raises(ValueError, match="swarm_size"):
+    with pytest.raises(ConfigError, match="swarm_size"):
         PSOSettings(swarm_size=1)
-    with pytest.raises(ValueError, match="max_evaluations"):
+    with pytest.raises(ConfigError, match="max_evaluations"):
         PSOSettings(swarm_size=42, max_evaluations=10)
 
 

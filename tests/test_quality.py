@@ -10,7 +10,6 @@ from scipy.spatial.transform import Rotation
 from pinograsp.contact import primitive_wrenches
 from pinograsp.errors import QualityInputError, UnknownNameError
 from pinograsp.quality import (
-    Objective,
     distance_to_singular_configurations,
     ferrari_canny,
     is_force_closure,
@@ -170,20 +169,7 @@ def test_grasp_matrix_indices_by_hand():
     assert uniformity_of_transformation(p, np.zeros((18, 18)), 1.0) == np.inf
 
 
-def test_objective_kinds():
-    assert Objective("paper")(0.2, 50.0) == pytest.approx(0.2 - 20.0)
-    assert Objective("paper_rescaled")(0.007, 50.0) == pytest.approx(7.0 - 0.02)
-    assert Objective("weighted", rho_weight=2.0, isotropy_weight=0.5)(0.2, 4.0) == pytest.approx(
-        0.525
-    )
-    assert Objective("weighted")(0.2, np.inf) == pytest.approx(0.2)  # singular: no isotropy bonus
-    assert Objective("paper_rescaled").torque_scale(0.06) == 1.0
-    assert Objective("paper").torque_scale(0.06) == 0.06
-    with pytest.raises(UnknownNameError, match="unknown objective kind 'best'"):
-        Objective("best")
 
-
-# ---------------------------------------------------------------------- robust force closure
 def _boundary_grasp():
     """Frictionless contacts on the bottom and the four sides of a 6 cm cube, none on top: no
     wrench pushes the object down, so the origin lies on the hull's boundary (rank 6)."""

@@ -9,8 +9,8 @@ from _drum_case import build_drum_case, contact_spacing
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective
 from pinograsp.refinement import GraspRefiner, RefinementSettings
 from pinograsp.seed import find_seed_grasp
 

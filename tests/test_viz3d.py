@@ -8,8 +8,8 @@ import pytest
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
+from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import Objective
 from pinograsp.seed import find_seed_grasp
 from pinograsp.viz3d import hand_geometry_model, pyramid_segments
 

@@ -1,0 +1,119 @@
+"""The hybrid methods: a swarm, then IPOPT from its best distinct particles (``docs/refinement.md``).
+
+``hybrid`` = ``pso`` then refinements; ``pswarm_hybrid`` = ``pswarm`` then refinements. The
+refinements' exact re-scorings come out of the same budget: the swarm gets
+``budget - refine_starts * (refine_rounds + 1)``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..optimizers import HistoryPoint, OptimizationResult
+from .problem import BoxProblem
+from .swarm import pattern_settings, swarm
+
+#: particles closer than this fraction of the box (max norm) count as one start
+DISTINCT_FRACTION = 0.02
+
+
+def make_refiner(evaluator, settings):
+    """The IPOPT :class:`~pinograsp.refinement.GraspRefiner` of the ``optimizer.refine_*``
+    settings."""
+    from ..refinement import GraspRefiner, RefinementSettings
+
+    if evaluator is None:
+        from ..errors import PinograspError
+
+        raise PinograspError("refining methods need the problem's grasp evaluator")
+    return GraspRefiner(
+        evaluator,
+        RefinementSettings(
+            rounds=settings.refine_rounds,
+            facets=settings.refine_facets,
+            max_iterations=settings.refine_max_iterations,
+            trust_radius=settings.refine_trust_radius,
+            surface_model=settings.refine_surface_model,
+            epsilon_model=settings.refine_epsilon_model,
+            hessian=settings.refine_hessian,
+        ),
+    )
+
+
+def refinement_reserve(settings) -> int:
+    """Exact evaluations the refinements may spend: one start re-scoring and one per round."""
+    return settings.refine_starts * (settings.refine_rounds + 1)
+
+
+def refine_swarm(
+    problem: BoxProblem, result: OptimizationResult, settings, method: str
+) -> OptimizationResult:
+    """IPOPT from the best distinct feasible particles of a finished swarm."""
+    ev = problem.evaluator
+    refiner = make_refiner(ev, settings)
+    start = problem.start_time if problem.start_time is not None else time.perf_counter()
+    span = problem.span
+    order = np.argsort(-result.swarm_quality)
+    starts: list[tuple[np.ndarray, float]] = []
+    for k in order:
+        x, qk = result.swarm_x[k], float(result.swarm_quality[k])
+        if qk < ev.floor:
+            break  # the rest are infeasible
+        if all(np.abs((x - y) / span).max() > DISTINCT_FRACTION for y, _ in starts):
+            starts.append((x, qk))
+        if len(starts) == settings.refine_starts:
+            break
+    best_x, best_q = result.x, result.quality
+    history = list(result.history)
+    evaluations = result.evaluations
+    records = []
+    for x, qk in starts:
+        out = refiner.refine(x)
+        evaluations += out.exact_evaluations  # the start's re-scoring and one per round
+        records.append(
+            {
+                "start_quality": qk,
+                "final_quality": float(out.result.quality),
+                "improved": out.improved,
+                "ipopt_status": out.ipopt_status,
+                "ipopt_iterations": out.ipopt_iterations,
+                "steps": out.steps,
+                "wall_time_s": out.wall_time_s,
+            }
+        )
+        if out.result.quality > best_q:
+            best_x, best_q = out.x, out.result.quality
+        history.append(HistoryPoint(evaluations, time.perf_counter() - start, best_q))
+    info = dict(result.info, pso_evaluations=result.evaluations, refinements=records)
+    return OptimizationResult(
+        x=best_x,
+        quality=best_q,
+        evaluations=evaluations,
+        wall_time_s=result.wall_time_s + sum(r["wall_time_s"] for r in records),
+        status=result.status,
+        history=history,
+        method=method,
+        info=info,
+    )
+
+
+def _then_refine(problem, settings, rng, method: str, **extra) -> OptimizationResult:
+    make_refiner(problem.evaluator, settings)  # refuses now, before the swarm runs
+    result = swarm(problem, settings, rng, problem.budget - refinement_reserve(settings), **extra)
+    if result.status != "completed":
+        return result
+    return refine_swarm(problem, result, settings, method)
+
+
+def hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
+    """PSO, then IPOPT from the ``refine_starts`` best distinct feasible particles."""
+    return _then_refine(problem, settings, rng, "hybrid")
+
+
+def pswarm_hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
+    """PSwarm, then IPOPT as in ``hybrid``."""
+    return _then_refine(
+        problem, settings, rng, "pswarm_hybrid", pattern_search=pattern_settings(settings)
+    )

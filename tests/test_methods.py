@@ -1,0 +1,62 @@
+"""The method registry: names, the one dispatch point, the budget rules, the box problem."""
+
+import numpy as np
+import pytest
+
+from pinograsp.config import OptimizerConfig
+from pinograsp.errors import ConfigError, PinograspError, UnknownNameError
+from pinograsp.methods import METHODS, BoxProblem, check_budget, get_method, run_method
+from pinograsp.optimizers import PSOSettings, run_pso
+
+
+def sphere(X):
+    return -np.sum(np.atleast_2d(X) ** 2, axis=1)
+
+
+def test_registry_lists_the_methods():
+    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic"}
+    with pytest.raises(UnknownNameError, match="hybrid, memetic, pso, pswarm, pswarm_hybrid"):
+        get_method("cmaes")
+    assert {n for n, m in METHODS.items() if m.refines} == {"hybrid", "pswarm_hybrid", "memetic"}
+
+
+def test_budget_rules_in_one_place():
+    check_budget(OptimizerConfig(max_evaluations=42))
+    with pytest.raises(ConfigError, match="at least swarm_size \\(42\\)$"):
+        check_budget(OptimizerConfig.model_construct(method="pso", max_evaluations=41,
+                                                     swarm_size=42))
+    hybrid = OptimizerConfig(method="hybrid", max_evaluations=54)  # 42 + 3 x (3 + 1)
+    assert get_method("hybrid").reserve(hybrid) == 12
+    with pytest.raises(ValueError, match="swarm_size \\(42\\) \\+ 12"):
+        OptimizerConfig(method="hybrid", max_evaluations=53)
+
+
+def test_dispatch_runs_the_paper_pso_unchanged():
+    """run_method('pso') on a box problem is run_pso with the same settings, draw for draw."""
+    settings = OptimizerConfig(max_evaluations=500, swarm_size=10)
+    lower, upper = -np.ones(3), np.ones(3)
+    problem = BoxProblem(lower, upper, sphere, budget=500, seeds=np.full((1, 3), 0.5))
+    a = run_method(problem, settings, np.random.default_rng(3))
+    b = run_pso(
+        sphere, lower, upper, PSOSettings(swarm_size=10, max_evaluations=500),
+        np.random.default_rng(3), seeds=np.full((1, 3), 0.5),
+    )
+    assert np.array_equal(a.x, b.x) and a.quality == b.quality and a.evaluations == 500
+    assert a.method == "pso"
+    p = run_method(problem, settings.model_copy(update={"method": "pswarm"}),
+                   np.random.default_rng(3))
+    assert p.method == "pswarm" and p.evaluations == 500 and "polls" in p.info
+
+
+def test_refining_methods_need_the_grasp_evaluator():
+    problem = BoxProblem(-np.ones(2), np.ones(2), sphere, budget=200)
+    with pytest.raises(PinograspError, match="grasp evaluator"):
+        run_method(problem, OptimizerConfig(method="hybrid", max_evaluations=200,
+                                            swarm_size=10), np.random.default_rng(0))
+
+
+def test_box_problem_checks_its_bounds():
+    with pytest.raises(PinograspError, match="lower < upper"):
+        BoxProblem(np.ones(2), np.ones(2), sphere, budget=10)
+    with pytest.raises(PinograspError, match="at least 1"):
+        BoxProblem(-np.ones(2), np.ones(2), sphere, budget=0)
