@@ -20,7 +20,7 @@ import numpy as np
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
-from pinograsp.hands import load_hand
+from pinograsp.hand_loading import load_hand
 from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
 from pinograsp.refinement import GraspRefiner, RefinementSettings

@@ -2,8 +2,12 @@
 
 from importlib.metadata import PackageNotFoundError, version
 
+from .contact_models import make_contact_model
 from .errors import PinograspError
-from .hands import Hand, available_hands, load_hand
+from .hand_loading import available_hands, load_hand
+from .hands import Hand
+from .objectives import Objective
+from .objects import GraspObject, available_objects, load_object
 from .spatial import PalmPose
 
 try:
@@ -11,4 +15,16 @@ try:
 except PackageNotFoundError:  # a source checkout that is not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["Hand", "PalmPose", "PinograspError", "available_hands", "load_hand", "__version__"]
+__all__ = [
+    "GraspObject",
+    "Hand",
+    "Objective",
+    "PalmPose",
+    "PinograspError",
+    "__version__",
+    "available_hands",
+    "available_objects",
+    "load_hand",
+    "load_object",
+    "make_contact_model",
+]

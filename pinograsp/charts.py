@@ -35,6 +35,9 @@ from scipy.spatial import cKDTree
 from .errors import ChartError, UnknownNameError
 from .objects import GraspObject, SurfacePoints, barycentric
 
+#: the projection chart's bounding-box margin (fraction of the box)
+PROJECTION_MARGIN = 0.2
+
 
 class Chart(ABC):
     """Coordinates (N, dim) in the box [lower, upper] -> surface points of one object."""
@@ -298,7 +301,11 @@ class ProjectionChart(Chart):
     dim = 3
 
     def __init__(
-        self, obj: GraspObject, margin: float = 0.2, samples: int = 200_000, seed: int = 0
+        self,
+        obj: GraspObject,
+        margin: float = PROJECTION_MARGIN,
+        samples: int = 200_000,
+        seed: int = 0,
     ):
         super().__init__(obj)
         lo, hi = obj.vertices.min(axis=0), obj.vertices.max(axis=0)

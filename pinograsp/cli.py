@@ -9,7 +9,7 @@ from .errors import PinograspError
 
 
 def _cmd_hands(args: argparse.Namespace) -> int:
-    from .hands import available_hands, load_hand
+    from .hand_loading import available_hands, load_hand
 
     for name in available_hands():
         hand = load_hand(name)

@@ -13,10 +13,23 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from .charts import PROJECTION_MARGIN
 from .contact import DEFAULT_MU, DEFAULT_NUM_EDGES
 from .contact_models import DEFAULT_TORSION
 from .errors import ConfigError, MissingFileError, PinograspError
+from .evaluation import Tolerances
 from .objectives import DEFAULT_ISOTROPY_WEIGHT, DEFAULT_RHO_WEIGHT
+from .optimizers import PatternSearchSettings, PSOSettings
+from .plan import SqueezeSettings
+from .refinement.settings import RefinementSettings
+from .seed import SEED_DEFAULTS
+from .sim.decomposition import COACD_THRESHOLD
+from .sim.mjcf import SceneSettings
+from .sim.protocol import ProtocolSettings
+
+# every default below is read from the class or constant that owns it (one home per default)
+_TOL, _SQUEEZE, _SCENE, _PROTOCOL = Tolerances(), SqueezeSettings(), SceneSettings(), ProtocolSettings()
+_PSO, _POLL, _REFINE = PSOSettings(), PatternSearchSettings(), RefinementSettings()
 
 
 class ConfigSection(BaseModel):
@@ -65,7 +78,7 @@ class ChartConfig(ConfigSection):
     kind: Literal["auto", "disc", "direction", "projection"] = "auto"
     removed_face: int = Field(0, ge=0, description="disc: the triangle removed")
     weights: Literal["mean_value", "tutte"] = "mean_value"
-    margin: float = Field(0.2, ge=0, description="projection: bounding-box margin (fraction)")
+    margin: float = Field(PROJECTION_MARGIN, ge=0, description="projection: bounding-box margin (fraction)")
 
     def options(self) -> dict[str, Any]:
         if self.kind == "disc":
@@ -143,18 +156,18 @@ class ObjectiveConfig(ConfigSection):
 class FeasibilityConfig(ConfigSection):
     """What makes a grasp feasible (``docs/evaluation.md``)."""
 
-    contact_tolerance: float = Field(0.001, ge=0, description="[m]")
+    contact_tolerance: float = Field(_TOL.contact, ge=0, description="[m]")
     penetration_tolerance: float = Field(
-        0.001, ge=0, description="[m] depth allowed to the fingertip's own link (all links "
+        _TOL.penetration, ge=0, description="[m] depth allowed to the fingertip's own link (all links "
         "when link_clearance is null)"
     )
     link_clearance: float | None = Field(
-        0.0005, description="[m] least gap of the palm and every link but the fingertip's own; "
+        _TOL.link_clearance, description="[m] least gap of the palm and every link but the fingertip's own; "
         "null: those too may penetrate by penetration_tolerance (the paper configs)"
     )
-    finger_collisions: bool = True
+    finger_collisions: bool = _TOL.check_finger_collisions
     force_closure_tolerance: float = Field(
-        1e-6, ge=0, description="force closure: epsilon > this times the largest wrench norm"
+        _TOL.force_closure, ge=0, description="force closure: epsilon > this times the largest wrench norm"
     )
     squeeze: bool = Field(
         True, description="a balancing squeeze (squeeze section) must exist within the limits"
@@ -165,20 +178,20 @@ class SqueezeConfig(ConfigSection):
     """The hand's servos and the computed squeeze (``docs/validation.md``)."""
 
     stiffness: float | dict[str, float] = Field(
-        40.0, description="[N m/rad] servo stiffness of every joint, or joint name -> value"
+        _SCENE.stiffness, description="[N m/rad] servo stiffness of every joint, or joint name -> value"
     )
     default_stiffness: float = Field(
-        40.0, gt=0, description="[N m/rad] of joints a stiffness mapping does not name"
+        _SCENE.default_stiffness, gt=0, description="[N m/rad] of joints a stiffness mapping does not name"
     )
-    normal_force: float = Field(2.0, gt=0, description="[N] least normal force of each finger")
-    cone_margin: float = Field(0.25, ge=0, lt=1, description="forces inside mu (1 - margin)")
-    pregrasp_clearance: float = Field(0.01, gt=0, description="[m] open fingers' clearance")
+    normal_force: float = Field(_SQUEEZE.normal_force, gt=0, description="[N] least normal force of each finger")
+    cone_margin: float = Field(_SQUEEZE.cone_margin, ge=0, lt=1, description="forces inside mu (1 - margin)")
+    pregrasp_clearance: float = Field(_SQUEEZE.pregrasp_clearance, gt=0, description="[m] open fingers' clearance")
     resist_test_loads: bool = Field(
         True, description="the squeeze keeps the contacts in their cones under the validation's "
         "test forces (validation.force_scale x weight along +-x, +-y, +-z)"
     )
     max_rotation_deg: float = Field(
-        7.5, gt=0, description="[deg] most a test force may turn the object (quasi-static)"
+        _SQUEEZE.max_rotation_deg, gt=0, description="[deg] most a test force may turn the object (quasi-static)"
     )
 
     @model_validator(mode="after")
@@ -193,27 +206,27 @@ class ValidationConfig(ConfigSection):
     """The MuJoCo validation of the final grasp (``docs/validation.md``)."""
 
     enabled: bool = True
-    object_mass: float = Field(0.1, gt=0, description="[kg]")
+    object_mass: float = Field(_SCENE.object_mass, gt=0, description="[kg]")
     friction: float | None = Field(None, ge=0, description="null: contact.mu")
-    damping_ratio: float = Field(0.05, ge=0, description="servo kv = ratio * kp")
-    timestep: float = Field(0.001, gt=0, description="[s]")
+    damping_ratio: float = Field(_SCENE.damping_ratio, ge=0, description="servo kv = ratio * kp")
+    timestep: float = Field(_SCENE.timestep, gt=0, description="[s]")
     contact_solref: tuple[float, float] = Field(
-        (0.002, 2.0), description="MuJoCo solref of hand-object contacts (time constant [s], "
+        _SCENE.contact_solref, description="MuJoCo solref of hand-object contacts (time constant [s], "
         "damping ratio): stiff, as for rigid fingertips and objects, and overdamped (critical "
         "damping lets 50 N contacts chatter between 0 and 58 N; docs/validation.md)"
     )
     contact_solimp: tuple[float, float, float] = Field(
-        (0.99, 0.999, 0.001), description="MuJoCo solimp (d0, dwidth, width [m]) of those"
+        _SCENE.contact_solimp, description="MuJoCo solimp (d0, dwidth, width [m]) of those"
     )
     decomposition: Literal["auto", "coacd", "hull"] = "auto"
-    decomposition_threshold: float = Field(0.05, gt=0, description="CoACD concavity")
-    force_scale: float = Field(10.0, ge=0, description="external force / object weight")
-    translation_threshold: float = Field(0.05, gt=0, description="[m]")
-    rotation_threshold: float = Field(15.0, gt=0, description="[deg]")
-    approach_time: float = Field(0.2, gt=0, description="[s] pre-grasp -> grasp")
-    squeeze_time: float = Field(0.2, gt=0, description="[s] grasp -> squeeze")
-    settle_time: float = Field(0.2, ge=0, description="[s]")
-    force_time: float = Field(1.0, gt=0, description="[s] each external-force test")
+    decomposition_threshold: float = Field(COACD_THRESHOLD, gt=0, description="CoACD concavity")
+    force_scale: float = Field(_PROTOCOL.force_scale, ge=0, description="external force / object weight")
+    translation_threshold: float = Field(_PROTOCOL.translation_threshold, gt=0, description="[m]")
+    rotation_threshold: float = Field(_PROTOCOL.rotation_threshold, gt=0, description="[deg]")
+    approach_time: float = Field(_PROTOCOL.approach_time, gt=0, description="[s] pre-grasp -> grasp")
+    squeeze_time: float = Field(_PROTOCOL.squeeze_time, gt=0, description="[s] grasp -> squeeze")
+    settle_time: float = Field(_PROTOCOL.settle_time, ge=0, description="[s]")
+    force_time: float = Field(_PROTOCOL.force_time, gt=0, description="[s] each external-force test")
     candidates: int = Field(
         5, ge=1, description="simulate the best this many distinct final candidates; keep the "
         "best that holds"
@@ -221,9 +234,9 @@ class ValidationConfig(ConfigSection):
 
 
 class SeedGraspConfig(ConfigSection):
-    max_poses: int = Field(2000, ge=1)
-    samples_per_pose: int = Field(96, ge=1)
-    combinations_per_pose: int = Field(8, ge=1)
+    max_poses: int = Field(SEED_DEFAULTS["max_poses"], ge=1)
+    samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
+    combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
 
 
 class OptimizerConfig(ConfigSection):
@@ -234,32 +247,32 @@ class OptimizerConfig(ConfigSection):
         "the leader whenever an iteration does not improve it, every refine_interval at most); "
         "the registry: pinograsp.methods.METHODS",
     )
-    max_evaluations: int = Field(10_000, ge=1)
-    swarm_size: int = Field(42, ge=2)
-    c1: float = 0.5
-    c2: float = 0.5
-    inertia_start: float = 0.9
-    inertia_end: float = 0.4
-    velocity_clamp: float = Field(0.2, gt=0)
+    max_evaluations: int = Field(_PSO.max_evaluations, ge=1)
+    swarm_size: int = Field(_PSO.swarm_size, ge=2)
+    c1: float = _PSO.c1
+    c2: float = _PSO.c2
+    inertia_start: float = _PSO.inertia_start
+    inertia_end: float = _PSO.inertia_end
+    velocity_clamp: float = Field(_PSO.velocity_clamp, gt=0)
     palm_range: float | None = Field(None, gt=0, description="[m]; null: max radius + reach")
-    poll_alpha_start: float = Field(0.05, gt=0, description="pswarm: first poll step (fraction)")
-    poll_expand: float = Field(2.0, ge=1)
-    poll_contract: float = Field(0.5, gt=0, lt=1)
+    poll_alpha_start: float = Field(_POLL.alpha_start, gt=0, description="pswarm: first poll step (fraction)")
+    poll_expand: float = Field(_POLL.expand, ge=1)
+    poll_contract: float = Field(_POLL.contract, gt=0, lt=1)
     refine_starts: int = Field(3, ge=1, description="hybrid: distinct particles refined by IPOPT")
-    refine_rounds: int = Field(3, ge=1, description="hybrid: NLP rounds per refinement")
-    refine_facets: int = Field(32, ge=1, description="hybrid: facet slots of the epsilon surrogate")
-    refine_max_iterations: int = Field(40, ge=1, description="hybrid: IPOPT iterations a solve")
+    refine_rounds: int = Field(_REFINE.rounds, ge=1, description="hybrid: NLP rounds per refinement")
+    refine_facets: int = Field(_REFINE.facets, ge=1, description="hybrid: facet slots of the epsilon surrogate")
+    refine_max_iterations: int = Field(_REFINE.max_iterations, ge=1, description="hybrid: IPOPT iterations a solve")
     refine_trust_radius: float = Field(
-        0.004, gt=0, description="hybrid: [m] fingertip move a round"
+        _REFINE.trust_radius, gt=0, description="hybrid: [m] fingertip move a round"
     )
     refine_surface_model: Literal["quadric", "plane"] = Field(
-        "quadric", description="hybrid: local surface model at each contact"
+        _REFINE.surface_model, description="hybrid: local surface model at each contact"
     )
     refine_epsilon_model: Literal["facet_planes", "support"] = Field(
-        "facet_planes", description="hybrid: how the surrogate follows epsilon"
+        _REFINE.epsilon_model, description="hybrid: how the surrogate follows epsilon"
     )
     refine_hessian: Literal["limited-memory", "exact"] = Field(
-        "limited-memory", description="hybrid: IPOPT's Hessian"
+        _REFINE.hessian, description="hybrid: IPOPT's Hessian"
     )
     refine_interval: int = Field(
         1000, ge=1, description="memetic: evaluations between two refinements at least"
@@ -277,7 +290,25 @@ class OptimizerConfig(ConfigSection):
 
 
 class OutputConfig(ConfigSection):
-    figures: bool = True
+    """What a run writes besides result.json and history.csv (``pinograsp.outputs``)."""
+
+    figures: bool = Field(True, description="grasp_initial.png, grasp_final.png, convergence.png")
+    export: list[str] = Field(
+        ["json"], description="grasp exports: json (grasps.json), glb / obj (the posed hand "
+        "and object as grasp_final.glb / .obj)"
+    )
+
+    @model_validator(mode="after")
+    def _known_writers(self) -> OutputConfig:
+        from .outputs import WRITERS
+
+        exports = sorted(n for n in WRITERS if n != "figures")
+        for name in self.export:
+            if name not in exports:
+                raise ValueError(
+                    f"unknown output.export entry {name!r}; available: {', '.join(exports)}"
+                )
+        return self
 
 
 class RunConfig(ConfigSection):

@@ -83,3 +83,7 @@ class QualityInputError(PinograspError, ValueError):
 
 class ConfigError(PinograspError, ValueError):
     """A run or study configuration is invalid."""
+
+
+class InvalidInputError(PinograspError, ValueError):
+    """An array or pose passed to a library function has the wrong shape or non-finite entries."""

@@ -1,7 +1,7 @@
 """One candidate vector -> a scored, explained grasp.
 
 The candidate is x = [chart coordinates of each finger's contact (F * dim), palm position (3) [m],
-palm rotation vector (3) [rad]], all in the object frame. The pipeline (DESIGN; issue 4):
+palm rotation vector (3) [rad]], all in the object frame. The pipeline (``docs/evaluation.md``):
 
 1. contacts: the chart maps each finger's coordinates to a surface point p and outward normal n;
 2. fingertip-centre targets c = p + r n (r the fingertip radius), moved to the palm frame;

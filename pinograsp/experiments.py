@@ -1,6 +1,6 @@
 """Runs: a validated configuration -> hand, object, chart, evaluator -> optimisation -> files.
 
-``run(config, out_dir)`` writes (DESIGN's "Results on disk"): ``config.yaml`` (fully resolved),
+``run(config, out_dir)`` writes (``docs/results.md``): ``config.yaml`` (fully resolved),
 ``result.json``, ``history.csv``, ``grasp_initial.png``, ``grasp_final.png`` and
 ``convergence.png``. Every file is written atomically (a temporary file, then a rename), the
 history is checkpointed while the swarm runs, and Ctrl-C stops the run cleanly with everything
@@ -23,7 +23,8 @@ from .charts import Chart, make_chart
 from .config import RunConfig
 from .evaluation import EvaluationResult, GraspEvaluator, Tolerances
 from .files import write_json_atomic, write_text_atomic
-from .hands import Hand, load_hand
+from .hand_loading import load_hand
+from .hands import Hand
 from .methods import BoxProblem, run_method
 from .objects import GraspObject, load_object
 from .optimizers import OptimizationResult
@@ -281,8 +282,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             write_json_atomic(out_dir / "validation.json", validation)
         write_text_atomic(out_dir / "history.csv", _history_csv(result.history))
         record = write_run_record(out_dir / "result.json", record)
-        if config.output.figures:
-            draw_run_figures(setup, record, out_dir, result.history)
+        write_outputs(setup, record, out_dir, result.history)
         return RunOutcome(result.status, out_dir, record)
     finally:
         ev.close()
@@ -356,46 +356,20 @@ def validate_final(
     return candidate, record, plan_record(setup.hand, plan)
 
 
-def draw_run_figures(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> None:
-    """grasp_initial.png, grasp_final.png and convergence.png from a result record."""
-    from .contact import Contact
-    from .viz import save_convergence_figure, save_grasp_figure
+def write_outputs(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> list:
+    """Every writer ``config.output`` asks for (:mod:`pinograsp.outputs`); the paths written."""
+    from .outputs import RunOutputs, writers_for
 
     if isinstance(record, dict):
         record = parse_run_record(record)
-    c = setup.config
-    model = setup.evaluator.contact_model
-    for key in ("initial", "final"):
-        g = getattr(record, key)
-        if g is None:
-            continue
-        q, palm = g.configuration(setup.hand)
-        contacts = [Contact(k.finger, k.point, k.normal) for k in g.contacts]
-        nc = g.condition_number
-        title = (
-            f"{c.name}: {key} Q = {g.quality:.4g}, eps = {g.epsilon:.3g}, "
-            f"n_c = {'inf' if nc is None else format(nc, '.4g')}"
-        )
-        save_grasp_figure(
-            out_dir / f"grasp_{key}.png",
-            setup.hand,
-            setup.object,
-            q,
-            palm,
-            contacts,
-            model.mu,
-            model.num_edges,
-            title,
-        )
-    if history is None:
-        rows = np.loadtxt(out_dir / "history.csv", delimiter=",", skiprows=1, ndmin=2)
-        evals, best = rows[:, 0], rows[:, 2]
-    else:
-        evals = [h.evaluations for h in history]
-        best = [h.best_quality for h in history]
-    save_convergence_figure(
-        out_dir / "convergence.png",
-        evals,
-        best,
-        f"{c.name} ({c.optimizer.method}, {c.objective.kind})",
-    )
+    run = RunOutputs(setup, record, Path(out_dir), history)
+    return [path for writer in writers_for(setup.config.output) for path in writer.write(run)]
+
+
+def draw_run_figures(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> None:
+    """grasp_initial.png, grasp_final.png and convergence.png from a result record."""
+    from .outputs import FiguresWriter, RunOutputs
+
+    if isinstance(record, dict):
+        record = parse_run_record(record)
+    FiguresWriter().write(RunOutputs(setup, record, Path(out_dir), history))

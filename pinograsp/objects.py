@@ -24,7 +24,7 @@ import numpy as np
 import trimesh
 
 from .builtin_objects import GENERATORS
-from .errors import MeshError, MissingFileError, UnknownNameError
+from .errors import InvalidInputError, MeshError, MissingFileError, UnknownNameError
 from .resources import objects_dir
 
 #: Plausible size of a graspable object: bounding-box diagonal [m].
@@ -177,7 +177,7 @@ class GraspObject:
         """
         x = np.atleast_2d(np.asarray(points, dtype=float))
         if x.shape[-1] != 3 or not np.all(np.isfinite(x)):
-            raise ValueError(f"points must be finite with shape (N, 3), got {x.shape}")
+            raise InvalidInputError(f"points must be finite with shape (N, 3), got {x.shape}")
         closest = np.empty_like(x)
         faces = np.empty(len(x), dtype=np.int64)
         dist = np.empty(len(x))
@@ -267,7 +267,7 @@ class GraspObject:
         k = len(p0)
         thr = np.broadcast_to(np.asarray(threshold, dtype=float), (k,))
         if np.any(thr < 0):
-            raise ValueError("segments_min_signed_distance needs thresholds >= 0")
+            raise InvalidInputError("segments_min_signed_distance needs thresholds >= 0")
         length = np.linalg.norm(p1 - p0, axis=1)
         best = np.full(k, np.inf)
         seg = np.arange(k)

@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.optimize import linprog
 
-from .contact import contact_frames, grasp_matrix
+from .contact import DEFAULT_NUM_EDGES, contact_frames, grasp_matrix
 from .errors import PinograspError
 from .hands import Hand
 from .objects import GraspObject
@@ -56,7 +56,7 @@ class SqueezeSettings:
 
     normal_force: float = 2.0
     cone_margin: float = 0.25
-    num_edges: int = 8
+    num_edges: int = DEFAULT_NUM_EDGES
     pregrasp_clearance: float = 0.01
     test_force: float = 9.81
     max_rotation_deg: float = 7.5

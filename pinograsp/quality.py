@@ -28,7 +28,13 @@ import warnings
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .contact import check_contacts, grasp_matrix, primitive_wrenches
+from .contact import (
+    DEFAULT_MU,
+    DEFAULT_NUM_EDGES,
+    check_contacts,
+    grasp_matrix,
+    primitive_wrenches,
+)
 from .errors import QualityInputError, UnknownNameError
 from .objectives import Objective  # noqa: F401  (its home: pinograsp.objectives)
 
@@ -164,7 +170,8 @@ def epsilon_linf(W_per_contact: np.ndarray) -> float:
     """epsilon of the Minkowski sum over contacts of conv({0} u W_i), W_per_contact (k, m, 6)."""
     acc = np.zeros((1, W_per_contact.shape[-1]))
     for W_i in W_per_contact:
-        cap = np.vstack([np.zeros((1, W_i.shape[-1])), W_i])
+        # equal generators (all m edges of a frictionless contact) would multiply the points
+        cap = np.unique(np.vstack([np.zeros((1, W_i.shape[-1])), W_i]), axis=0)
         acc = _hull_vertices((acc[:, None, :] + cap[None, :, :]).reshape(-1, W_i.shape[-1]))
     return epsilon_of_wrenches(acc)
 
@@ -172,8 +179,8 @@ def epsilon_linf(W_per_contact: np.ndarray) -> float:
 def ferrari_canny(
     points: np.ndarray,
     normals: np.ndarray,
-    mu: float = 0.4,
-    num_edges: int = 8,
+    mu: float = DEFAULT_MU,
+    num_edges: int = DEFAULT_NUM_EDGES,
     torque_scale: float | None = None,
     norm: str = "L1",
 ) -> float:
@@ -185,7 +192,7 @@ def ferrari_canny(
         mu: friction coefficient (0: frictionless).
         num_edges: edges per friction pyramid.
         torque_scale: L [m]; ``None``: the largest ||p_i|| (see the module docstring).
-        norm: ``"L1"`` (DESIGN's epsilon) or ``"Linf"``.
+        norm: ``"L1"`` (the default epsilon of ``docs/quality.md``) or ``"Linf"``.
 
     Returns:
         epsilon >= 0 (in the units of the normalised wrenches: newtons per unit normal force).
@@ -203,8 +210,8 @@ def ferrari_canny(
 def is_force_closure(
     points: np.ndarray,
     normals: np.ndarray,
-    mu: float = 0.4,
-    num_edges: int = 8,
+    mu: float = DEFAULT_MU,
+    num_edges: int = DEFAULT_NUM_EDGES,
     rtol: float = FORCE_CLOSURE_RTOL,
 ) -> bool:
     """True when the (linearised) contact wrenches positively span R^6: epsilon clearly above

@@ -19,6 +19,9 @@ from .errors import PinograspError
 from .evaluation import EvaluationResult, GraspEvaluator
 from .spatial import PalmPose
 
+#: the seed search's budget per call (config section ``seed_grasp``)
+SEED_DEFAULTS = {"max_poses": 2000, "samples_per_pose": 96, "combinations_per_pose": 8}
+
 
 class NoFeasibleGraspError(PinograspError):
     """No feasible force-closure grasp was found within the budget.
@@ -93,9 +96,9 @@ def _polish(
 def find_seed_grasp(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
-    max_poses: int = 2000,
-    samples_per_pose: int = 96,
-    combinations_per_pose: int = 8,
+    max_poses: int = SEED_DEFAULTS["max_poses"],
+    samples_per_pose: int = SEED_DEFAULTS["samples_per_pose"],
+    combinations_per_pose: int = SEED_DEFAULTS["combinations_per_pose"],
     offset: float = 0.5,
     keep_per_finger: int | None = None,
     polish_every: int = 20,

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .errors import InvalidInputError
+
 
 @dataclass(frozen=True)
 class PalmPose:
@@ -28,9 +30,9 @@ class PalmPose:
         p = np.asarray(self.position, dtype=float).reshape(3)
         r = np.asarray(self.rotation, dtype=float).reshape(3, 3)
         if not np.all(np.isfinite(p)) or not np.all(np.isfinite(r)):
-            raise ValueError("palm pose has non-finite entries")
+            raise InvalidInputError("palm pose has non-finite entries")
         if np.abs(r.T @ r - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
-            raise ValueError("palm rotation is not a rotation matrix")
+            raise InvalidInputError("palm rotation is not a rotation matrix")
         object.__setattr__(self, "position", p)
         object.__setattr__(self, "rotation", r)
 

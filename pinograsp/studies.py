@@ -1,7 +1,7 @@
 """Comparison studies: methods x objects x hands x seeds at equal budgets, in parallel, resumable.
 
 ``run_study(config, out_dir)`` runs one ``pinograsp run`` per (method, object, hand, seed) into
-``out_dir/runs/<hand>__<object>__<method>__seed<seed>/`` and writes ``runs.csv`` (DESIGN's
+``out_dir/runs/<hand>__<object>__<method>__seed<seed>/`` and writes ``runs.csv`` (``docs/results.md``'s
 columns), ``summary.md`` (median, IQR and success rate per method, paired Wilcoxon signed-rank
 tests between methods) and plots. A run whose ``result.json`` says ``completed`` is not redone, so
 an interrupted study resumes where it stopped. A run that fails with a pinograsp error (no feasible

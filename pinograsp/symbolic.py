@@ -6,6 +6,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .errors import InvalidInputError
+
 
 def skew(v):
     """[v]x, the 3 x 3 cross-product matrix of an SX 3-vector."""
@@ -77,6 +79,6 @@ class ParameterPacker:
         for name, (offset, shape) in self.blocks.items():
             value = np.asarray(values[name], dtype=float)
             if value.size != int(np.prod(shape)):
-                raise ValueError(f"parameter block {name}: size {value.size}, expected {shape}")
+                raise InvalidInputError(f"parameter block {name}: size {value.size}, expected {shape}")
             p[offset : offset + value.size] = value.ravel()
         return p

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 
-from .contact import friction_pyramid  # noqa: E402
+from .contact import DEFAULT_MU, DEFAULT_NUM_EDGES, friction_pyramid  # noqa: E402
 
 
 def _box_edges(half: np.ndarray, pose: np.ndarray) -> np.ndarray:
@@ -22,7 +22,7 @@ def _box_edges(half: np.ndarray, pose: np.ndarray) -> np.ndarray:
 
 
 def draw_grasp(
-    ax, hand, obj, q, palm, contacts, mu: float = 0.4, num_edges: int = 8, title: str = ""
+    ax, hand, obj, q, palm, contacts, mu: float = DEFAULT_MU, num_edges: int = DEFAULT_NUM_EDGES, title: str = ""
 ):
     """Draw a grasp on a 3-D axis (object frame, millimetres)."""
     import coal
@@ -77,7 +77,15 @@ def draw_grasp(
 
 
 def save_grasp_figure(
-    path: Path, hand, obj, q, palm, contacts, mu=0.4, num_edges=8, title=""
+    path: Path,
+    hand,
+    obj,
+    q,
+    palm,
+    contacts,
+    mu=DEFAULT_MU,
+    num_edges=DEFAULT_NUM_EDGES,
+    title="",
 ) -> None:
     """Two views of a grasp, written to ``path`` (PNG)."""
     fig = plt.figure(figsize=(10, 5))

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .contact import friction_pyramid
+from .contact import DEFAULT_MU, DEFAULT_NUM_EDGES, friction_pyramid
 from .errors import PinograspError
 
 ROOT = "pinograsp"
@@ -54,7 +54,9 @@ def hand_geometry_model(hand) -> pin.GeometryModel:
     return model
 
 
-def pyramid_segments(result, mu: float = 0.4, num_edges: int = 8, length: float = 0.015):
+def pyramid_segments(
+    result, mu: float = DEFAULT_MU, num_edges: int = DEFAULT_NUM_EDGES, length: float = 0.015
+):
     """(F * m, 2, 3) [m] start and end points of the friction pyramids' edges, drawn outwards.
 
     Each edge of a contact's pyramid (forces pointing into the object) is drawn from the contact
@@ -67,7 +69,7 @@ def pyramid_segments(result, mu: float = 0.4, num_edges: int = 8, length: float 
     return np.stack([starts, ends], axis=1)
 
 
-def show_grasp(hand, obj, result, viewer=None, open: bool = False, mu: float = 0.4):
+def show_grasp(hand, obj, result, viewer=None, open: bool = False, mu: float = DEFAULT_MU):
     """Draw ``result`` (an EvaluationResult) in meshcat; returns the ``MeshcatVisualizer``.
 
     Args:

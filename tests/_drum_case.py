@@ -16,7 +16,7 @@ import trimesh
 
 from pinograsp.charts import make_chart
 from pinograsp.evaluation import GraspEvaluator
-from pinograsp.hands import load_hand
+from pinograsp.hand_loading import load_hand
 from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
 from pinograsp.spatial import PalmPose

@@ -137,7 +137,6 @@ def test_bad_input_raises_clear_errors():
         ferrari_canny(np.zeros((1, 3)), np.array([[1.0, 0, 0]]), norm="L2")
 
 
-@pytest.mark.slow
 def test_linf_cube_frictionless_by_hand():
     """Linf: the zonotope sum_i [0, w_i]; h(u) = 2 sum_p max(|a_p|, c |b_p|) over the three
     planes, minimised on the unit sphere at |a| = c |b| in one plane: 2 c / sqrt(1 + c^2)."""
@@ -145,6 +144,33 @@ def test_linf_cube_frictionless_by_hand():
     p, n = cube_frictionless(c)
     eps = ferrari_canny(p, n, mu=0.0, torque_scale=1.0, norm="Linf")
     assert eps == pytest.approx(2 * c / np.sqrt(1 + c**2), abs=1e-6)
+
+
+def test_linf_zonotope_equals_its_facet_enumeration():
+    """Frictionless contacts: the Linf set is the zonotope sum_i [0, w_i], whose facet normals are
+    the unit normals u of every 5 linearly independent generators, with support
+    h(u) = sum_i max(0, u . w_i); so epsilon = min over those normals (both signs) of h(u) — an
+    independent answer by enumeration, on a perturbed cube grasp (10 of its 12 contacts, still
+    force closure; 2 s, where all 12 take 9 s)."""
+    from itertools import combinations
+
+    rng = np.random.default_rng(13)
+    for _ in range(1):
+        p, n = cube_frictionless(0.5)
+        p = p + rng.normal(scale=0.05, size=p.shape) * (1 - np.abs(n))  # slide along the faces
+        keep = [i for i in range(12) if i not in (0, 6)]
+        p, n = p[keep], n[keep]
+        W = primitive_wrenches(p, n, 0.0, 1, 1.0)
+        best = np.inf
+        for idx in combinations(range(len(W)), 5):
+            _, s, vt = np.linalg.svd(W[list(idx)])
+            if s[-1] < 1e-9 * s[0]:
+                continue
+            for u in (vt[-1], -vt[-1]):
+                best = min(best, np.maximum(0.0, W @ u).sum())
+        assert best > 0.05  # force closure (0.08 here)
+        eps = ferrari_canny(p, n, mu=0.0, torque_scale=1.0, norm="Linf")
+        assert eps == pytest.approx(best, abs=1e-6)
 
 
 def test_linf_at_least_l1():

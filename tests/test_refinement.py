@@ -47,9 +47,9 @@ def test_infeasible_input_is_returned_unchanged(setup):
 def test_surrogate_gradient_matches_finite_differences(setup):
     _, seed, refiner = setup
     nlp = refiner.build(seed.result)
-    f = nlp["surrogate"]
-    grad = ca.Function("grad", [nlp["z"]], [ca.gradient(f(nlp["z"]), nlp["z"])])
-    z0 = nlp["z0"]
+    f = nlp.surrogate
+    grad = ca.Function("grad", [nlp.z], [ca.gradient(f(nlp.z), nlp.z)])
+    z0 = nlp.data.z0
     g = np.asarray(grad(z0)).ravel()
     h = 1e-5  # the facet planes' 6 x 6 solves make the surrogate noisy at 1e-12 (relative 3e-10)
     fd = np.array(
@@ -140,6 +140,6 @@ def test_facet_planes_merge_the_joggled_pieces_of_a_symmetric_hull():
 def test_epsilon_surrogate_equals_epsilon_at_the_start(setup):
     _, seed, refiner = setup
     nlp = refiner.build(seed.result)
-    value = float(nlp["epsilon_surrogate"](nlp["z0"]))
+    value = float(nlp.epsilon_surrogate(nlp.data.z0))
     assert value == pytest.approx(seed.result.epsilon, rel=5e-3)  # the soft-min's bias only
     assert value <= seed.result.epsilon * (1 + 1e-9)

@@ -62,9 +62,15 @@ def test_validate_command_reproduces_the_run_s_validation(default_run, capsys):
 
 def test_validate_refuses_what_it_cannot_validate(tmp_path, capsys):
     assert main(["validate", str(tmp_path)]) == 2
-    assert "no result.json" in capsys.readouterr().err
+    assert "result.json not found: not a pinograsp run directory" in capsys.readouterr().err
     (tmp_path / "result.json").write_text(
         json.dumps({"status": "failed", "error": "no feasible grasp of x", "method": "pso"})
+    )
+    assert main(["validate", str(tmp_path)]) == 2
+    assert "not a valid run record: name: Field required" in capsys.readouterr().err
+    (tmp_path / "result.json").write_text(
+        json.dumps({"status": "failed", "error": "no feasible grasp of x", "method": "pso",
+                    "name": "x", "hand": "dlr_hit2", "object": {"name": "x"}, "seed": 0})
     )
     assert main(["validate", str(tmp_path)]) == 2
     err = capsys.readouterr().err

@@ -23,6 +23,9 @@ from ..objects import GraspObject
 
 DECOMPOSITION_METHODS = ("auto", "coacd", "hull")
 
+#: CoACD's concavity threshold (its own default)
+COACD_THRESHOLD = 0.05
+
 
 def cache_dir() -> Path:
     """Where decompositions are kept: ``$PINOGRASP_CACHE`` or ``~/.cache/pinograsp``."""
@@ -67,7 +70,7 @@ def _coacd(obj: GraspObject, threshold: float) -> list[tuple[np.ndarray, np.ndar
 def convex_pieces(
     obj: GraspObject,
     method: str = "auto",
-    threshold: float = 0.05,
+    threshold: float = COACD_THRESHOLD,
     use_cache: bool = True,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Convex pieces (vertices (n, 3) [m], faces (m, 3)) that MuJoCo collides as the object.

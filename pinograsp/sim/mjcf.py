@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from ..contact import DEFAULT_MU
 from ..errors import HandModelError
 from ..hands import Hand
 from ..spatial import PalmPose
@@ -57,7 +58,7 @@ class SceneSettings:
     stiffness: float | dict[str, float] = 40.0
     default_stiffness: float = 40.0
     damping_ratio: float = 0.05
-    friction: float = 0.4
+    friction: float = DEFAULT_MU
     object_mass: float = 0.1
     timestep: float = 0.001
     impratio: float = 10.0
