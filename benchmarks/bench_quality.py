@@ -20,7 +20,7 @@ from _timing import median_time  # noqa: E402
 from pinograsp.charts import make_chart  # noqa: E402
 from pinograsp.contact import primitive_wrenches  # noqa: E402
 from pinograsp.objects import load_object  # noqa: E402
-from pinograsp.quality import ferrari_canny  # noqa: E402
+from pinograsp.quality import ferrari_canny, wrench_space_volume  # noqa: E402
 
 
 def main() -> None:
@@ -51,6 +51,19 @@ def main() -> None:
     print(
         f"  ratio baseline / pinograsp: {b / t:.2f};  hull facets: median {np.median(facets):.0f}"
     )
+
+    print("other objective terms on the same grasps (one call each, median)")
+    for label, fn in (
+        ("volume (hull of the 40 wrenches)", lambda p, n: wrench_space_volume(
+            primitive_wrenches(p, n, 0.4, 8, box.torque_scale))),
+        ("epsilon Linf, 4 edges", lambda p, n: ferrari_canny(
+            p, n, num_edges=4, torque_scale=box.torque_scale, norm="Linf")),
+    ):
+        tl = [median_time(lambda p=p, n=n, fn=fn: fn(p, n), repeat=1) for p, n in grasps[:3]]
+        print(f"  {label:34s} {np.median(tl) * 1e3:9.1f} ms")
+    tl = median_time(lambda p=grasps[0][0], n=grasps[0][1]: ferrari_canny(
+        p, n, torque_scale=box.torque_scale, norm="Linf"), repeat=1)
+    print(f"  {'epsilon Linf, 8 edges (one grasp)':34s} {tl * 1e3:9.1f} ms")
 
     for name in ("parallelepiped", "duck"):
         obj = load_object(name)

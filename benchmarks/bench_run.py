@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from pinograsp.config import load_run_config
-from pinograsp.experiments import build_setup
 from pinograsp.optimizers import PSOSettings, run_pso
 from pinograsp.seed import find_seed_grasp
+from pinograsp.setup import build_setup
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -19,10 +19,10 @@ import numpy as np
 
 from pinograsp.config import validate_run_config
 from pinograsp.contact import primitive_wrenches
-from pinograsp.experiments import build_setup
 from pinograsp.plan import contact_jacobians
 from pinograsp.quality import epsilon_of_wrenches
 from pinograsp.seed import find_seed_grasp
+from pinograsp.setup import build_setup
 from pinograsp.sim.decomposition import convex_pieces, object_inertia
 from pinograsp.sim.mjcf import build_scene
 from pinograsp.sim.validator import GraspValidator, settings_from_config

@@ -96,8 +96,9 @@ def _cmd_show(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .config import read_yaml, validate_run_config
-    from .experiments import build_setup, draw_run_figures
+    from .experiments import draw_run_figures
     from .record import read_run_record
+    from .setup import build_setup
 
     run_dir = Path(args.run_dir)
     record = read_run_record(run_dir)

@@ -364,7 +364,8 @@ def set_override(data: dict, assignment: str) -> None:
 
     Setting ``object.path`` drops ``object.name`` (and the reverse), setting ``hand.urdf`` or
     ``hand.metadata`` drops ``hand.name`` (and the reverse), so that ``--set object.path=mug.stl``
-    works on a configuration that names a built-in object.
+    works on a configuration that names a built-in object; setting ``objective.terms`` drops
+    ``objective.kind`` (terms imply kind ``terms``).
     """
     if "=" not in assignment:
         raise ConfigError(f"--set expects key.path=value, got {assignment!r}")
@@ -387,6 +388,7 @@ def set_override(data: dict, assignment: str) -> None:
         ("hand", "urdf"): ("name",),
         ("hand", "metadata"): ("name",),
         ("hand", "name"): ("urdf", "metadata"),
+        ("objective", "terms"): ("kind",),  # terms imply kind: terms
     }
     if len(keys) == 2 and tuple(keys) in exclusive and value is not None:
         for other in exclusive[tuple(keys)]:

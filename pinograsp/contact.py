@@ -119,9 +119,40 @@ def primitive_wrenches(
     Returns:
         (k * m, 6) wrenches, contact-major (the m edges of contact 0 first).
     """
-    from .contact_models import PointContact
+    if int(num_edges) != num_edges or num_edges < 1:
+        raise QualityInputError(f"num_edges must be a positive integer, got {num_edges}")
+    angle = 2 * np.pi * np.arange(int(num_edges)) / int(num_edges)
+    table = np.column_stack([np.cos(angle), np.sin(angle), np.zeros(len(angle))])
+    return generator_wrenches(points, normals, table, mu, torque_scale)
 
-    return PointContact(mu, num_edges).wrenches(points, normals, torque_scale)
+
+def assemble(p, d, t1, t2, c, s, e, mu, torque_scale, cross):
+    """The generator wrench (f, tau) at contact point p for table entries (c, s, e):
+    f = d + mu (c t1 + s t2), tau = (p x f + e d) / L (``docs/quality.md``).
+
+    Works on numpy arrays (broadcasting) and on CasADi SX 3-vectors alike; ``cross`` is
+    ``np.cross`` or ``casadi.cross``. Every contact model's wrenches come from here.
+    """
+    f = d + mu * (c * t1 + s * t2)
+    tau = (cross(p, f) + e * d) / torque_scale
+    return f, tau
+
+
+def generator_wrenches(
+    points: np.ndarray, normals: np.ndarray, table: np.ndarray, mu: float, torque_scale: float
+) -> np.ndarray:
+    """(k * g, 6) wrenches of k contacts for a (g, 3) generator table of rows (c, s, e)."""
+    if not torque_scale > 0:
+        raise QualityInputError(f"torque_scale must be > 0, got {torque_scale}")
+    if mu < 0 or not np.isfinite(mu):
+        raise QualityInputError(f"mu must be a finite number >= 0, got {mu}")
+    d, t1, t2 = contact_frames(normals)
+    c, s, e = (table[None, :, j, None] for j in range(3))
+    p = np.asarray(points, dtype=float)[:, None, :]
+    f, tau = assemble(
+        p, d[:, None], t1[:, None], t2[:, None], c, s, e, mu, torque_scale, np.cross
+    )
+    return np.concatenate([f, tau], axis=-1).reshape(-1, 6)
 
 
 def grasp_matrix(points: np.ndarray, torque_scale: float = 1.0) -> np.ndarray:

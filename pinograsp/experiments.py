@@ -19,17 +19,14 @@ import numpy as np
 import yaml
 
 from .archive import DistinctArchive
-from .charts import Chart, make_chart
 from .config import RunConfig
-from .evaluation import EvaluationResult, GraspEvaluator, Tolerances
+from .evaluation import EvaluationResult, GraspEvaluator
 from .files import write_json_atomic, write_text_atomic
-from .hand_loading import load_hand
-from .hands import Hand
 from .methods import BoxProblem, run_method
-from .objects import GraspObject, load_object
 from .optimizers import OptimizationResult
 from .record import RunRecord, parse_run_record, write_run_record
 from .seed import NoFeasibleGraspError, find_seed_grasp
+from .setup import RunSetup, build_setup
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
 
@@ -46,85 +43,6 @@ def library_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
-
-
-# ---------------------------------------------------------------------- setup
-@dataclass
-class RunSetup:
-    """Everything a run needs, built from a configuration."""
-
-    config: RunConfig
-    hand: Hand
-    object: GraspObject
-    chart: Chart
-    evaluator: GraspEvaluator
-
-
-def _resolve(base_dir: Path, path: str) -> Path:
-    """A relative path is tried against the current directory (where ``--set`` values come
-    from), then against the configuration file's directory."""
-    p = Path(path).expanduser()
-    if p.is_absolute() or p.exists():
-        return p
-    return base_dir / p
-
-
-def load_hand_and_object(
-    config: RunConfig, base_dir: Path | None = None
-) -> tuple[Hand, GraspObject]:
-    """The hand and the object a configuration names."""
-    base_dir = base_dir or Path.cwd()
-    h = config.hand
-    if h.name is not None:
-        hand = load_hand(h.name)
-    else:
-        hand = load_hand(
-            urdf=_resolve(base_dir, h.urdf) if h.urdf else None,
-            metadata=_resolve(base_dir, h.metadata),
-        )
-    o = config.object
-    obj = load_object(o.name if o.name is not None else _resolve(base_dir, o.path), scale=o.scale)
-    return hand, obj
-
-
-def contact_model_from_config(config: RunConfig):
-    """The :class:`~pinograsp.contact_models.ContactModel` of ``config.contact``."""
-    from .contact_models import make_contact_model
-
-    return make_contact_model(config.contact.model, **config.contact.model_parameters())
-
-
-def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
-    """Load hand, object and chart and build the evaluator for a configuration."""
-    base_dir = base_dir or Path.cwd()
-    hand, obj = load_hand_and_object(config, base_dir)
-    chart = make_chart(config.chart.kind, obj, **config.chart.options())
-    objective = config.objective.build()
-    f = config.feasibility
-    planner = None
-    if f.squeeze:
-        from .sim.validator import planner_from_config
-
-        planner = planner_from_config(config, hand, obj)
-    evaluator = GraspEvaluator(
-        hand,
-        obj,
-        chart,
-        objective=objective,
-        contact_model=contact_model_from_config(config),
-        torque_scale=config.contact.torque_scale,
-        tolerances=Tolerances(
-            f.contact_tolerance,
-            f.penetration_tolerance,
-            f.finger_collisions,
-            f.link_clearance,
-            f.force_closure_tolerance,
-        ),
-        palm_range=config.optimizer.palm_range,
-        threads=config.threads,
-        planner=planner,
-    )
-    return RunSetup(config, hand, obj, chart, evaluator)
 
 
 def grasp_record(setup: RunSetup, result: EvaluationResult) -> dict:

@@ -416,13 +416,3 @@ class Hand:
         if single:
             return q[0], reachable[0], residual[0]
         return q, reachable, residual
-
-
-def __getattr__(name: str):
-    """``load_hand`` and ``available_hands`` live in :mod:`pinograsp.hand_loading`; importing them
-    from here still works."""
-    if name in ("load_hand", "available_hands"):
-        from . import hand_loading
-
-        return getattr(hand_loading, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

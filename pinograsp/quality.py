@@ -36,7 +36,6 @@ from .contact import (
     primitive_wrenches,
 )
 from .errors import QualityInputError, UnknownNameError
-from .objectives import Objective  # noqa: F401  (its home: pinograsp.objectives)
 
 _RANK_RTOL = 1e-9
 

@@ -73,8 +73,8 @@ def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
         RunRecordError: no result.json or config.yaml, a run that failed or holds no final grasp.
     """
     from .config import read_yaml, validate_run_config
-    from .experiments import load_hand_and_object
     from .files import write_json_atomic
+    from .setup import load_hand_and_object
 
     run_dir = Path(run_dir)
     final = read_run_record(run_dir).require_final(str(run_dir))

@@ -19,6 +19,7 @@ import numpy as np
 
 from pinograsp.config import load_run_config
 from pinograsp.experiments import run
+from pinograsp.record import read_run_record
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = {"parallelepiped": (11.08, 26.38, 47.6), "duck": (13.036, 21.85, 90.0)}
@@ -57,7 +58,7 @@ def main() -> None:
                         ROOT / "configs" / config_name.format(obj=obj), overrides
                     )
                     run(config, out, base)
-                results.append(json.loads((out / "result.json").read_text()))
+                results.append(read_run_record(out))
             rows[obj, variant] = results
             print(f"done {obj} {variant}", flush=True)
 
@@ -69,21 +70,21 @@ def main() -> None:
         print(f"| {obj} | paper (MATLAB) | {qi} | {qf} | {qf / qi:.3g} | – | – | 10000 | – | {t} |")
         for variant in VARIANTS:
             rs = rows[obj, variant]
-            qi_ = [r["initial"]["quality"] for r in rs]
-            qf_ = [r["final"]["quality"] for r in rs]
+            qi_ = [r.initial.quality for r in rs]
+            qf_ = [r.final.quality for r in rs]
             ratio = [f / i if i > 0 else np.nan for i, f in zip(qi_, qf_, strict=True)]
-            nc = [r["final"]["condition_number"] or np.inf for r in rs]
-            eps = [r["final"]["epsilon"] for r in rs]
+            nc = [r.final.condition for r in rs]
+            eps = [r.final.epsilon for r in rs]
             ratio_txt = fmt(ratio, 3) if np.all(np.isfinite(ratio)) else "n/a (initial Q <= 0)"
             print(
                 f"| {obj} | {variant} | {fmt(qi_)} | {fmt(qf_)} | {ratio_txt} | {fmt(nc, 3)} | {fmt(eps, 3)} | "
-                f"{rs[0]['evaluations']} | {fmt([r['seed_evaluations'] for r in rs], 4)} | {fmt([r['wall_time_s'] for r in rs], 3)} |"
+                f"{rs[0].evaluations} | {fmt([r.seed_evaluations for r in rs], 4)} | {fmt([r.wall_time_s for r in rs], 3)} |"
             )
     print("\nmedian [min, max] over seeds", args.seeds)
     print("\nn_c of the initial and final grasps (median):")
     for (obj, variant), rs in rows.items():
-        ni = np.median([r["initial"]["condition_number"] or np.inf for r in rs])
-        nf = np.median([r["final"]["condition_number"] or np.inf for r in rs])
+        ni = np.median([r.initial.condition for r in rs])
+        nf = np.median([r.final.condition for r in rs])
         print(f"  {obj:15s} {variant:15s} initial {ni:8.3g}  final {nf:8.3g}")
 
 

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
+
+from pinograsp.record import read_run_record
 
 
 def main() -> None:
@@ -25,14 +26,14 @@ def main() -> None:
     groups: dict[tuple[str, str], list[dict]] = {}
     memetic: dict[str, list[dict]] = {}
     for path in sorted((args.study_dir / "runs").glob("*/result.json")):
-        record = json.loads(path.read_text())
-        info = record.get("optimizer_info", {})
-        if record.get("status") != "completed":
+        record = read_run_record(path)
+        info = record.optimizer_info or {}
+        if record.status != "completed":
             continue
         if "local_searches" in info:
-            memetic.setdefault(record["object"]["name"], []).append(info)
+            memetic.setdefault(record.object.name, []).append(info)
         if info.get("refinements") is not None:
-            groups.setdefault((record["object"]["name"], record["method"]), []).append(record)
+            groups.setdefault((record.object.name, record.method), []).append(record)
     for obj, infos in sorted(memetic.items()):
         n = [i["local_searches"] for i in infos]
         ok = [i["successful_local_searches"] for i in infos]
@@ -41,7 +42,7 @@ def main() -> None:
             f"run, {sum(ok)} of {sum(n)} improved it"
         )
     for (obj, method), records in sorted(groups.items()):
-        refs = [r for record in records for r in record["optimizer_info"]["refinements"]]
+        refs = [r for record in records for r in record.optimizer_info["refinements"]]
         improved = [r for r in refs if r["final_quality"] > r["start_quality"]]
         gains = [r["final_quality"] / r["start_quality"] - 1 for r in improved]
         times = [r["wall_time_s"] for r in refs]

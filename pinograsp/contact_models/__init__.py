@@ -6,8 +6,9 @@ A new model is a module here and one entry in :data:`CONTACT_MODELS` (``docs/arc
 
 from __future__ import annotations
 
+from ..contact import assemble
 from ..errors import ConfigError, UnknownNameError
-from .base import ContactModel, assemble
+from .base import ContactModel
 from .point import PointContact
 from .soft_finger import DEFAULT_TORSION, SoftFingerContact
 

@@ -5,7 +5,7 @@ convention of ``docs/quality.md``) as the convex hull of ``g`` generators. Each 
 (c, s, e) of :meth:`ContactModel.generators`: its force is f = d + mu (c t1 + s t2) and its torque
 about the object's origin is (p x f + e d) / L, with d = -n the inward normal, (t1, t2) the
 contact's tangents (:func:`pinograsp.contact.contact_frames`), e [m] a moment about the normal per
-unit normal force and L the torque scale. :func:`assemble` writes that formula once; the evaluator
+unit normal force and L the torque scale. :func:`pinograsp.contact.assemble` writes that formula once; the evaluator
 calls it on numpy arrays (:meth:`ContactModel.wrenches`) and the refinement on CasADi symbols
 (:meth:`ContactModel.symbolic_wrenches`), so the two cannot disagree.
 
@@ -22,19 +22,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..contact import DEFAULT_MU, DEFAULT_NUM_EDGES, contact_frames, friction_pyramid
+from ..contact import (
+    DEFAULT_MU,
+    DEFAULT_NUM_EDGES,
+    assemble,
+    friction_pyramid,
+    generator_wrenches,
+)
 from ..errors import QualityInputError
-
-
-def assemble(p, d, t1, t2, c, s, e, mu, torque_scale, cross):
-    """The generator wrench (f, tau) of contact point p for table entries (c, s, e).
-
-    Works on numpy arrays (broadcasting) and on CasADi SX 3-vectors alike; ``cross`` is
-    ``np.cross`` or ``casadi.cross``.
-    """
-    f = d + mu * (c * t1 + s * t2)
-    tau = (cross(p, f) + e * d) / torque_scale
-    return f, tau
 
 
 @dataclass(frozen=True)
@@ -86,16 +81,7 @@ class ContactModel(ABC):
         Returns:
             (k * g, 6) wrenches [f, tau / L], contact-major (the g generators of contact 0 first).
         """
-        if not torque_scale > 0:
-            raise QualityInputError(f"torque_scale must be > 0, got {torque_scale}")
-        table = self.generators()
-        d, t1, t2 = contact_frames(normals)
-        c, s, e = (table[None, :, j, None] for j in range(3))
-        p = np.asarray(points, dtype=float)[:, None, :]
-        f, tau = assemble(
-            p, d[:, None], t1[:, None], t2[:, None], c, s, e, self.mu, torque_scale, np.cross
-        )
-        return np.concatenate([f, tau], axis=-1).reshape(-1, 6)
+        return generator_wrenches(points, normals, self.generators(), self.mu, torque_scale)
 
     def symbolic_wrenches(self, points, normals, tangents, torque_scale):
         """The same wrenches as CasADi expressions (the refinement's surrogate).

@@ -13,8 +13,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import ConfigError, UnknownNameError
+from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
-from .refine import hybrid, make_refiner, pswarm_hybrid, refinement_reserve
+from .refine import hybrid, pswarm_hybrid
 from .swarm import memetic, pso, pswarm
 
 

@@ -12,39 +12,12 @@ import time
 import numpy as np
 
 from ..optimizers import HistoryPoint, OptimizationResult
+from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
 from .swarm import pattern_settings, swarm
 
 #: particles closer than this fraction of the box (max norm) count as one start
 DISTINCT_FRACTION = 0.02
-
-
-def make_refiner(evaluator, settings):
-    """The IPOPT :class:`~pinograsp.refinement.GraspRefiner` of the ``optimizer.refine_*``
-    settings."""
-    from ..refinement import GraspRefiner, RefinementSettings
-
-    if evaluator is None:
-        from ..errors import PinograspError
-
-        raise PinograspError("refining methods need the problem's grasp evaluator")
-    return GraspRefiner(
-        evaluator,
-        RefinementSettings(
-            rounds=settings.refine_rounds,
-            facets=settings.refine_facets,
-            max_iterations=settings.refine_max_iterations,
-            trust_radius=settings.refine_trust_radius,
-            surface_model=settings.refine_surface_model,
-            epsilon_model=settings.refine_epsilon_model,
-            hessian=settings.refine_hessian,
-        ),
-    )
-
-
-def refinement_reserve(settings) -> int:
-    """Exact evaluations the refinements may spend: one start re-scoring and one per round."""
-    return settings.refine_starts * (settings.refine_rounds + 1)
 
 
 def refine_swarm(

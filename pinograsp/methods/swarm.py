@@ -58,7 +58,7 @@ def pswarm(problem: BoxProblem, settings, rng: np.random.Generator) -> Optimizat
 def memetic(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
     """PSO with an IPOPT refinement of the leader after an iteration that did not improve it
     (at most every ``refine_interval`` evaluations; each costs ``refine_rounds + 1``)."""
-    from .refine import make_refiner
+    from .local import make_refiner
 
     refiner = make_refiner(problem.evaluator, settings)
 

@@ -15,7 +15,7 @@ class RunOutputs:
     """What a writer may read: the run's setup (hand, object, evaluator, config), its validated
     record, its directory and (when the run just finished) its history."""
 
-    setup: object  # experiments.RunSetup
+    setup: object  # pinograsp.setup.RunSetup
     record: RunRecord
     out_dir: Path
     history: list | None = None
