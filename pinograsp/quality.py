@@ -58,18 +58,26 @@ def _full_rank(W: np.ndarray) -> bool:
     return len(sv) == W.shape[1] and sv[-1] > _RANK_RTOL * sv[0]
 
 
-def epsilon_of_wrenches(W: np.ndarray) -> float:
-    """Largest origin-centred ball radius inside conv(W), W (n, 6); 0 if the origin is not inside."""
+def wrench_hull(W: np.ndarray, what: str = "epsilon"):
+    """qhull's joggled hull of W (n, 6), or None when rank(W) < 6 or qhull fails (then with a
+    :class:`DegenerateWrenchWarning` saying that ``what`` is reported as 0)."""
     if len(W) <= W.shape[1] or not _full_rank(W):
-        return 0.0
+        return None
     try:
-        hull = ConvexHull(W, qhull_options="QJ")
+        return ConvexHull(W, qhull_options="QJ")
     except (QhullError, ValueError) as exc:
         warnings.warn(
-            f"qhull failed on the wrench set ({exc}); epsilon = 0",
+            f"qhull failed on the wrench set ({exc}); {what} = 0",
             DegenerateWrenchWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
+        return None
+
+
+def epsilon_of_wrenches(W: np.ndarray) -> float:
+    """Largest origin-centred ball radius inside conv(W), W (n, 6); 0 if the origin is not inside."""
+    hull = wrench_hull(W, "epsilon")
+    if hull is None:
         return 0.0
     # facets: unit normal . x + offset <= 0 inside; the origin is strictly inside iff offsets < 0
     worst = float(hull.equations[:, -1].max())
@@ -131,17 +139,8 @@ def wrench_space_volume(W: np.ndarray) -> float:
 
     Units: (N per unit normal force)^3 (N m / L)^3. Invariant under rotating the whole grasp.
     """
-    if len(W) <= W.shape[1] or not _full_rank(W):
-        return 0.0
-    try:
-        return float(ConvexHull(W, qhull_options="QJ").volume)
-    except (QhullError, ValueError) as exc:
-        warnings.warn(
-            f"qhull failed on the wrench set ({exc}); volume = 0",
-            DegenerateWrenchWarning,
-            stacklevel=2,
-        )
-        return 0.0
+    hull = wrench_hull(W, "volume")
+    return 0.0 if hull is None else float(hull.volume)
 
 
 def _hull_vertices(points: np.ndarray) -> np.ndarray:
