@@ -64,7 +64,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     config, base = load_run_config(args.config, args.set)
     out = args.out or f"runs/{config.name}"
-    outcome = run(config, out, base)
+    outcome = run(config, out, base, overwrite=args.overwrite)
     r = outcome.record
     if outcome.status == "interrupted" and r.final is None:
         print(
@@ -89,7 +89,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
             + (f" (best of {tried} candidates simulated)" if tried > 1 else "")
             + f"; {out}/validation.json"
         )
-    return 130 if outcome.status == "interrupted" else 0
+    if outcome.status == "interrupted":
+        print(
+            f"interrupted; the best grasp so far is in {out}/result.json (pinograsp show {out} "
+            "draws its figures)",
+            file=sys.stderr,
+        )
+        return 130
+    if outcome.outputs_interrupted:
+        print(
+            f"interrupted while writing figures / exports; result.json is complete; "
+            f"pinograsp show {out} redraws the figures",
+            file=sys.stderr,
+        )
+        return 130
+    return 0
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
@@ -124,11 +138,19 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
-    from .studies import load_study_config, run_study
+    from .studies import StudyInterrupted, load_study_config, run_study
 
     study, base = load_study_config(args.config, args.set)
     out = args.out or f"runs/{study.name}"
-    rows = run_study(study, out, base, retry_failed=args.retry_failed)
+    try:
+        rows = run_study(study, out, base, retry_failed=args.retry_failed)
+    except StudyInterrupted as stop:
+        print(
+            f"{study.name}: interrupted; {len(stop.rows)} runs finished, written to "
+            f"{out}/runs.csv and summary.md; run the same command again to resume",
+            file=sys.stderr,
+        )
+        return 130
     print(f"{study.name}: {len(rows)} runs; {out}/runs.csv, summary.md and plots written")
     failed = [r for r in rows if r["status"] != "completed"]
     for r in failed:
@@ -185,6 +207,11 @@ def build_parser() -> argparse.ArgumentParser:
     run_p = sub.add_parser("run", help="run one configuration (YAML)")
     run_p.add_argument("config", help="a run configuration, e.g. configs/paper_parallelepiped.yaml")
     run_p.add_argument("--out", help="output directory (default runs/<name>)")
+    run_p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the run files of a directory that holds another run (refused otherwise)",
+    )
     _add_set_option(run_p, "override a configuration key (value parsed as YAML); repeatable")
     run_p.set_defaults(func=_cmd_run)
     study = sub.add_parser("study", help="run (or resume) a comparison study (YAML)")
@@ -218,13 +245,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .interrupts import signals_as_interrupts
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with signals_as_interrupts():  # SIGTERM ends a command as Ctrl-C does
+            return args.func(args)
     except PinograspError as exc:
         print(f"pinograsp: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("pinograsp: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -33,7 +33,9 @@ _PSO, _POLL, _REFINE = PSOSettings(), PatternSearchSettings(), RefinementSetting
 
 
 class ConfigSection(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """A configuration section: unknown keys, NaN and infinities are refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class HandConfig(ConfigSection):
@@ -95,7 +97,9 @@ class ContactConfig(ConfigSection):
         "point", description="point (Coulomb friction) or soft_finger (plus torsional friction)"
     )
     mu: float = Field(DEFAULT_MU, ge=0)
-    num_edges: int = Field(DEFAULT_NUM_EDGES, ge=1)
+    num_edges: int = Field(
+        DEFAULT_NUM_EDGES, ge=3, description="friction pyramid edges (1 or 2 span no cone)"
+    )
     torsion: float = Field(
         DEFAULT_TORSION, ge=0, description="soft_finger: [m] torsional friction gamma, "
         "|moment about the normal| <= gamma * normal force"
@@ -249,10 +253,10 @@ class OptimizerConfig(ConfigSection):
     )
     max_evaluations: int = Field(_PSO.max_evaluations, ge=1)
     swarm_size: int = Field(_PSO.swarm_size, ge=2)
-    c1: float = _PSO.c1
-    c2: float = _PSO.c2
-    inertia_start: float = _PSO.inertia_start
-    inertia_end: float = _PSO.inertia_end
+    c1: float = Field(_PSO.c1, ge=0, description="cognitive coefficient")
+    c2: float = Field(_PSO.c2, ge=0, description="social coefficient")
+    inertia_start: float = Field(_PSO.inertia_start, ge=0)
+    inertia_end: float = Field(_PSO.inertia_end, ge=0)
     velocity_clamp: float = Field(_PSO.velocity_clamp, gt=0)
     palm_range: float | None = Field(None, gt=0, description="[m]; null: max radius + reach")
     poll_alpha_start: float = Field(_POLL.alpha_start, gt=0, description="pswarm: first poll step (fraction)")
@@ -313,7 +317,7 @@ class OutputConfig(ConfigSection):
 
 class RunConfig(ConfigSection):
     name: str = "run"
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="the random generator's seed")
     threads: int = Field(2, ge=1, description="threads for the wrench hulls")
     hand: HandConfig = HandConfig(name="dlr_hit2")
     object: ObjectConfig = ObjectConfig(name="parallelepiped")
@@ -414,11 +418,17 @@ def validate_run_config(data: dict) -> RunConfig:
     try:
         return RunConfig.model_validate(data)
     except ValidationError as exc:
-        problems = []
-        for err in exc.errors():
-            loc = ".".join(str(p) for p in err["loc"])
-            problems.append(f"{loc}: {err['msg']}" if loc else err["msg"])
-        raise ConfigError("invalid configuration: " + "; ".join(problems)) from exc
+        raise ConfigError("invalid configuration: " + validation_problems(exc)) from exc
+
+
+def validation_problems(exc: ValidationError, prefix: str = "") -> str:
+    """pydantic's errors as ``key.path: message; ...`` (no URLs, no input dumps)."""
+    problems = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in (prefix.split(".") if prefix else []) + list(err["loc"]))
+        msg = err["msg"].removeprefix("Value error, ")
+        problems.append(f"{loc}: {msg}" if loc else msg)
+    return "; ".join(problems)
 
 
 def load_run_config(

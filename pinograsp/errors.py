@@ -87,3 +87,7 @@ class ConfigError(PinograspError, ValueError):
 
 class InvalidInputError(PinograspError, ValueError):
     """An array or pose passed to a library function has the wrong shape or non-finite entries."""
+
+
+class OutputDirError(PinograspError):
+    """An output directory that cannot be used (a file, not writable, or holding another run)."""

@@ -10,6 +10,7 @@ computed so far on disk (status ``interrupted``).
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from importlib import metadata
@@ -20,11 +21,12 @@ import yaml
 
 from .archive import DistinctArchive
 from .config import RunConfig
+from .errors import OutputDirError
 from .evaluation import EvaluationResult, GraspEvaluator
 from .files import write_json_atomic, write_text_atomic
 from .methods import BoxProblem, run_method
 from .optimizers import OptimizationResult
-from .record import RunRecord, parse_run_record, write_run_record
+from .record import RunRecord, RunRecordError, parse_run_record, read_run_record, write_run_record
 from .seed import NoFeasibleGraspError, find_seed_grasp
 from .setup import RunSetup, build_setup
 
@@ -76,6 +78,8 @@ class RunOutcome:
     status: str
     out_dir: Path
     result: dict
+    #: a signal stopped the figures or exports (result.json is complete; ``show`` redraws)
+    outputs_interrupted: bool = False
 
     @property
     def record(self) -> RunRecord:
@@ -88,11 +92,72 @@ def _history_csv(history) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOutcome:
-    """Run one configuration and write its results into ``out_dir``."""
+#: the files a run writes into its directory (``docs/results.md``)
+RUN_FILES = (
+    "config.yaml",
+    "result.json",
+    "history.csv",
+    "validation.json",
+    "grasps.json",
+    "grasp_initial.png",
+    "grasp_final.png",
+    "convergence.png",
+    "grasp_final.glb",
+    "grasp_final.obj",
+)
+
+
+def check_out_dir(out_dir: Path, overwrite: bool = False) -> None:
+    """Refuse an output directory that cannot be written, or that holds another run (unless
+    ``overwrite``), before anything is computed or written.
+
+    Raises:
+        OutputDirError: naming the problem and the option that solves it.
+    """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out_dir / "config.yaml", yaml.safe_dump(config.model_dump(), sort_keys=False))
+    if out_dir.exists() and not out_dir.is_dir():
+        raise OutputDirError(f"--out {out_dir} is a file, not a directory")
+    existing = out_dir if out_dir.exists() else next(p for p in out_dir.parents if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputDirError(f"cannot write into {existing} (for --out {out_dir}): permission denied")
+    held = [name for name in RUN_FILES if (out_dir / name).exists()]
+    if held and not overwrite:
+        what = "a run"
+        try:
+            r = read_run_record(out_dir)
+            what = f"a run of {r.hand} on {r.object.name} (status {r.status}, {r.evaluations} evaluations)"
+        except RunRecordError:
+            pass
+        raise OutputDirError(
+            f"{out_dir} already holds {what}; pass --overwrite to replace it, or choose "
+            "another --out"
+        )
+
+
+def _remove_run_files(out_dir: Path) -> None:
+    for name in RUN_FILES:
+        (out_dir / name).unlink(missing_ok=True)
+
+
+@dataclass
+class _Latest:
+    """The search's last snapshot (for a Ctrl-C that escapes a method)."""
+
+    result: OptimizationResult | None = None
+
+
+def run(
+    config: RunConfig, out_dir: Path, base_dir: Path | None = None, overwrite: bool = False
+) -> RunOutcome:
+    """Run one configuration and write its results into ``out_dir``.
+
+    Nothing is written before the setup (hand, object, chart, evaluator) succeeds; a directory
+    holding another run is refused unless ``overwrite`` (then its run files are replaced). Ctrl-C
+    or SIGTERM (under :func:`pinograsp.interrupts.signals_as_interrupts`) in any stage ends the run
+    with status ``interrupted`` and the best grasp so far in result.json (``docs/robustness.md``).
+    """
+    out_dir = Path(out_dir)
+    check_out_dir(out_dir, overwrite)
     start = time.perf_counter()
     setup = build_setup(config, base_dir)
     ev = setup.evaluator
@@ -105,6 +170,7 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             "faces": int(len(setup.object.faces)),
             "scale": setup.object.scale,
             "torque_scale": ev.torque_scale,
+            "repairs": list(setup.object.repairs),
         },
         "chart": config.chart.kind if config.chart.kind != "auto" else f"auto:{setup.chart.kind}",
         "objective": {
@@ -121,6 +187,12 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
         "versions": library_versions(),
     }
     try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if overwrite:
+            _remove_run_files(out_dir)
+        write_text_atomic(
+            out_dir / "config.yaml", yaml.safe_dump(config.model_dump(), sort_keys=False)
+        )
         try:
             seed = find_seed_grasp(
                 ev,
@@ -151,8 +223,10 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             raise
 
         last_checkpoint = [0.0]
+        latest = _Latest()
 
         def checkpoint(partial: OptimizationResult) -> None:
+            latest.result = partial
             now = time.perf_counter()
             if now - last_checkpoint[0] > 2.0:  # at most every two seconds
                 write_text_atomic(out_dir / "history.csv", _history_csv(partial.history))
@@ -177,14 +251,25 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             evaluator=ev,
             start_time=start,
         )
-        result = run_method(problem, config.optimizer, rng)
-        final = ev.evaluate(result.x)
-        if final.quality < seed.result.quality:  # cannot happen with an elitist swarm
-            final = seed.result
-        final, validation, plan = validate_final(setup, result, final, archive)
+        try:
+            result = run_method(problem, config.optimizer, rng)
+        except KeyboardInterrupt:  # outside a method's own handling: its last snapshot
+            result = latest.result or _seed_only(seed, start)
+            result.status = "interrupted"
+        status, stage = result.status, None
+        final, validation, plan = seed.result, None, None
+        try:
+            evaluated = ev.evaluate(result.x)
+            if evaluated.quality >= seed.result.quality:  # always, with an elitist swarm
+                final = evaluated
+            if status == "completed":  # an interrupted search is not planned or simulated
+                final, validation, plan = validate_final(setup, result, final, archive)
+        except KeyboardInterrupt:  # during the final evaluation, plan or simulation
+            status, stage = "interrupted", "validation"
         record = {
             **base_record,
-            "status": result.status,
+            "status": status,
+            **({"stage": stage} if stage else {}),
             "initial": grasp_record(setup, seed.result),
             "final": {**grasp_record(setup, final), "plan": plan},
             "evaluations": result.evaluations,
@@ -200,10 +285,28 @@ def run(config: RunConfig, out_dir: Path, base_dir: Path | None = None) -> RunOu
             write_json_atomic(out_dir / "validation.json", validation)
         write_text_atomic(out_dir / "history.csv", _history_csv(result.history))
         record = write_run_record(out_dir / "result.json", record)
-        write_outputs(setup, record, out_dir, result.history)
-        return RunOutcome(result.status, out_dir, record)
+        if status != "completed":  # after a signal: out quickly (pinograsp show draws them)
+            return RunOutcome(status, out_dir, record, outputs_interrupted=True)
+        try:
+            write_outputs(setup, record, out_dir, result.history)
+        except KeyboardInterrupt:  # the record is complete; only some figures or exports are not
+            return RunOutcome(status, out_dir, record, outputs_interrupted=True)
+        return RunOutcome(status, out_dir, record)
     finally:
         ev.close()
+
+
+def _seed_only(seed, start: float) -> OptimizationResult:
+    """The search result of a search that was interrupted before its first iteration."""
+    return OptimizationResult(
+        x=seed.x,
+        quality=seed.result.quality,
+        evaluations=0,
+        wall_time_s=time.perf_counter() - start,
+        status="interrupted",
+        history=[],
+        method="none",
+    )
 
 
 def _distinct_candidates(

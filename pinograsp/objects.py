@@ -83,8 +83,17 @@ class GraspObject:
         source: where it came from (a path or ``builtin:<name>``).
     """
 
-    def __init__(self, name: str, mesh: trimesh.Trimesh, scale: float, source: str):
+    def __init__(
+        self,
+        name: str,
+        mesh: trimesh.Trimesh,
+        scale: float,
+        source: str,
+        repairs: tuple[str, ...] = (),
+    ):
         self.name = name
+        #: what loading changed in the file's mesh (written to result.json's ``object.repairs``)
+        self.repairs = tuple(repairs)
         self.mesh = mesh
         self.scale = float(scale)
         self.source = source
@@ -326,6 +335,8 @@ def load_object(name_or_path: str | Path, scale: float = 1.0) -> GraspObject:
         return _finish(text, mesh, scale, f"builtin:{text}")
     path = Path(text)
     if not path.suffix and not path.exists():
+        if "/" in text or "\\" in text or text.startswith("."):  # meant as a path
+            raise MissingFileError("mesh file", path)
         raise UnknownNameError("object", text, available_objects())
     if not path.is_file():
         raise MissingFileError("mesh file", path)
@@ -335,6 +346,11 @@ def load_object(name_or_path: str | Path, scale: float = 1.0) -> GraspObject:
         raise MeshError(f"cannot read mesh file {path}: {exc}") from exc
     if isinstance(loaded, trimesh.Scene):
         geometries = [g for g in loaded.geometry.values() if isinstance(g, trimesh.Trimesh)]
+        if not geometries:
+            raise MeshError(
+                f"{path} holds no triangle mesh (trimesh read nothing it can use): is the file "
+                "empty, or not a mesh?"
+            )
         if len(geometries) != 1:
             raise MeshError(
                 f"{path} holds {len(geometries)} meshes; pinograsp grasps one body: merge or "
@@ -350,18 +366,28 @@ def load_object(name_or_path: str | Path, scale: float = 1.0) -> GraspObject:
 
 
 def _finish(name: str, mesh: trimesh.Trimesh, scale: float, source: str) -> GraspObject:
+    repairs: list[str] = []
+
+    def repaired(text: str) -> None:
+        repairs.append(text)
+        warnings.warn(f"{name}: {text}", MeshWarning, stacklevel=4)
+
+    vertices = np.asarray(mesh.vertices)
+    bad = np.flatnonzero(~np.isfinite(vertices).all(axis=1))
+    if len(bad):
+        listed = ", ".join(str(i) for i in bad[:8]) + (", ..." if len(bad) > 8 else "")
+        raise MeshError(
+            f"{name}: {len(bad)} vertices have NaN or infinite coordinates (vertex indices "
+            f"{listed}, counted from 0 in the file): fix or remove them"
+        )
     mesh.merge_vertices()
     keep = mesh.nondegenerate_faces(height=1e-12)
     if not keep.all():
-        warnings.warn(
-            f"{name}: removed {int((~keep).sum())} degenerate faces", MeshWarning, stacklevel=3
-        )
+        repaired(f"removed {int((~keep).sum())} degenerate faces")
         mesh.update_faces(keep)
     unique = mesh.unique_faces()
     if not unique.all():
-        warnings.warn(
-            f"{name}: removed {int((~unique).sum())} duplicate faces", MeshWarning, stacklevel=3
-        )
+        repaired(f"removed {int((~unique).sum())} duplicate faces")
         mesh.update_faces(unique)
     mesh.remove_unreferenced_vertices()
     if len(mesh.faces) == 0:
@@ -383,10 +409,17 @@ def _finish(name: str, mesh: trimesh.Trimesh, scale: float, source: str) -> Gras
             f"outside the plausible {lo} to {hi} m for a grasped object: probably wrong units; "
             f"scale={scale * fix:g} would make it {diagonal * fix:.3g} m"
         )
+    if mesh.is_watertight and not mesh.is_winding_consistent:
+        before = np.array(mesh.faces)
+        trimesh.repair.fix_winding(mesh)  # some faces flipped: wind them all one way
+        flipped = int((np.asarray(mesh.faces) != before).any(axis=1).sum())
+        if mesh.is_winding_consistent:
+            repaired(f"made the face winding consistent ({flipped} faces flipped)")
     closed = mesh.is_watertight and mesh.is_winding_consistent
     if closed:
         if mesh.volume < 0:
             mesh.invert()  # inward-wound file: make the normals point outwards
+            repaired("inverted the faces (the file wound them inwards)")
         com = mesh.center_mass
     else:
         warnings.warn(
@@ -395,7 +428,8 @@ def _finish(name: str, mesh: trimesh.Trimesh, scale: float, source: str) -> Gras
             MeshWarning,
             stacklevel=3,
         )
+        repairs.append("not a closed surface (origin at the area centroid)")
         trimesh.repair.fix_winding(mesh)
         com = (mesh.triangles_center * mesh.area_faces[:, None]).sum(axis=0) / mesh.area
     mesh.apply_translation(-com)
-    return GraspObject(name, mesh, scale, source)
+    return GraspObject(name, mesh, scale, source, tuple(repairs))

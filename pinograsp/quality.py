@@ -60,7 +60,16 @@ def _full_rank(W: np.ndarray) -> bool:
 
 def wrench_hull(W: np.ndarray, what: str = "epsilon"):
     """qhull's joggled hull of W (n, 6), or None when rank(W) < 6 or qhull fails (then with a
-    :class:`DegenerateWrenchWarning` saying that ``what`` is reported as 0)."""
+    :class:`DegenerateWrenchWarning` saying that ``what`` is reported as 0).
+
+    Raises:
+        QualityInputError: W is not a finite (n, 6) array.
+    """
+    W = np.asarray(W, dtype=float)
+    if W.ndim != 2 or W.shape[1] != 6:
+        raise QualityInputError(f"a wrench set must have shape (n, 6), got {W.shape}")
+    if not np.isfinite(W).all():
+        raise QualityInputError("the wrench set contains NaN or infinity")
     if len(W) <= W.shape[1] or not _full_rank(W):
         return None
     try:

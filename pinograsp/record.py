@@ -101,6 +101,7 @@ class ObjectRecord(_Record):
     faces: int | None = None
     scale: float | None = None
     torque_scale: float | None = None
+    repairs: list[str] = Field([], description="what loading changed in the mesh")
 
 
 class RunRecord(_Record):

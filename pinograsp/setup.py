@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .charts import Chart, make_chart
 from .config import RunConfig
+from .errors import ConfigError
 from .evaluation import GraspEvaluator, Tolerances
 from .hand_loading import load_hand
 from .hands import Hand
@@ -58,10 +59,25 @@ def contact_model_from_config(config: RunConfig):
     return make_contact_model(config.contact.model, **config.contact.model_parameters())
 
 
+def check_force_closure_possible(config: RunConfig, hand: Hand) -> None:
+    """Refuse contact settings under which no grasp of this hand can be force closure.
+
+    Frictionless contacts (mu = 0) push only along their normals: positively spanning the six
+    wrench dimensions takes at least seven of them (``docs/robustness.md``).
+    """
+    fingers = len(hand.fingers)
+    if config.contact.mu == 0 and fingers < 7:
+        raise ConfigError(
+            f"contact.mu = 0 (frictionless) needs at least 7 contacts for force closure, and "
+            f"{hand.name} has {fingers} fingers: no grasp could be feasible; set contact.mu > 0"
+        )
+
+
 def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
     """Load hand, object and chart and build the evaluator for a configuration."""
     base_dir = base_dir or Path.cwd()
     hand, obj = load_hand_and_object(config, base_dir)
+    check_force_closure_possible(config, hand)
     chart = make_chart(config.chart.kind, obj, **config.chart.options())
     objective = config.objective.build()
     f = config.feasibility

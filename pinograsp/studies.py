@@ -18,6 +18,7 @@ import csv
 import io
 import json
 import math
+import sys
 import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -27,7 +28,7 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import Field
+from pydantic import Field, ValidationError
 
 from .config import (
     ConfigSection,
@@ -36,8 +37,10 @@ from .config import (
     read_yaml,
     set_override,
     validate_run_config,
+    validation_problems,
 )
 from .errors import ConfigError, PinograspError
+from .files import write_text_atomic
 from .record import RunRecord, parse_run_record, read_run_record, write_run_record
 
 RUNS_COLUMNS = [
@@ -90,10 +93,12 @@ def load_study_config(
     for assignment in overrides or []:
         set_override(data, assignment)
     check_keys(data, StudyConfig, top="the study configuration")
+    if isinstance(data.get("base"), dict):
+        check_keys(data["base"], RunConfig, "base", top="the study configuration")
     try:
         config = StudyConfig.model_validate(data)
-    except Exception as exc:
-        raise ConfigError(f"invalid study configuration: {exc}") from exc
+    except ValidationError as exc:
+        raise ConfigError("invalid study configuration: " + validation_problems(exc)) from exc
     return config, Path(path).resolve().parent
 
 
@@ -104,6 +109,7 @@ def expand_runs(study: StudyConfig, base_dir: Path) -> list[tuple[str, RunConfig
         path = base_dir / base
         base = read_yaml(path)
         base_dir = path.parent
+        check_keys(base, RunConfig, top=f"the study's base configuration {path}")
     runs = []
     for hand in study.hands:
         for obj in study.objects:
@@ -115,31 +121,77 @@ def expand_runs(study: StudyConfig, base_dir: Path) -> list[tuple[str, RunConfig
                     data.setdefault("optimizer", {})["method"] = method
                     data["seed"] = seed
                     data["name"] = f"{_label(hand)}__{_label(obj)}__{method}__seed{seed}"
-                    runs.append((data["name"], validate_run_config(data), method))
+                    try:
+                        config = validate_run_config(data)
+                    except ConfigError as exc:
+                        raise ConfigError(f"study run {data['name']}: {exc}") from exc
+                    runs.append((data["name"], config, method))
     return runs
 
 
+def _flat(data: Any, prefix: str = "") -> dict:
+    if isinstance(data, dict):
+        out: dict = {}
+        for k, v in data.items():
+            out.update(_flat(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    return {prefix: data}
+
+
+def config_changes(stored: dict, current: dict, most: int = 3) -> list[str]:
+    """``key: old -> new`` for the keys where two resolved run configurations differ."""
+    a, b = _flat(stored), _flat(current)
+    keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+    return [f"{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in keys[:most]] + (
+        [f"... {len(keys) - most} more"] if len(keys) > most else []
+    )
+
+
+def _stored_changes(out: Path, config: RunConfig) -> list[str] | None:
+    """How the run stored in ``out`` was configured differently (None: unknown, [] : same)."""
+    try:
+        stored = validate_run_config(read_yaml(out / "config.yaml")).model_dump()
+    except PinograspError:
+        return None
+    return config_changes(stored, config.model_dump())
+
+
+def _notice(text: str) -> None:
+    print(f"pinograsp study: {text}", file=sys.stderr, flush=True)
+
+
 def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool = False) -> dict:
-    """Worker: one run (skipped when already completed, or failed and not retried); its row."""
+    """Worker: one run (skipped when already completed with the same configuration, or failed
+    and not retried); its row. A stored run of another configuration is rerun, saying so; a run
+    record that cannot be read is redone, saying so."""
     from .experiments import run
+    from .interrupts import signals_as_interrupts
     from .record import RunRecordError
     from .seed import NoFeasibleGraspError
 
     out = Path(out_dir)
     result_path = out / "result.json"
+    config = validate_run_config(config_dict)
     if result_path.is_file():
         try:
             record = read_run_record(result_path)
-        except RunRecordError:  # truncated or foreign: the run is redone
+        except RunRecordError as exc:  # truncated or foreign: the run is redone
+            _notice(f"{config.name}: redoing it, its result.json is unusable ({exc})")
             record = None
         if record is not None and (
             record.status == "completed" or (record.status == "failed" and not retry_failed)
         ):
-            return _row(record)
-    config = validate_run_config(config_dict)
+            changes = _stored_changes(out, config)
+            if changes == []:
+                return _row(record)
+            why = "its config.yaml is missing or invalid" if changes is None else (
+                "it was run with another configuration (" + "; ".join(changes) + ")"
+            )
+            _notice(f"{config.name}: rerunning it: {why}")
     start = time.perf_counter()
     try:
-        outcome = run(config, out, Path(base_dir))
+        with signals_as_interrupts():  # a worker's SIGTERM ends its run as Ctrl-C does
+            outcome = run(config, out, Path(base_dir), overwrite=True)
     except NoFeasibleGraspError:  # run() has recorded it, with the seed search's evaluations
         return _row(read_run_record(result_path))
     except PinograspError as exc:  # before run() had a record to write (a mesh, a hand)
@@ -155,6 +207,10 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
             "evaluations": 0,
             "wall_time_s": time.perf_counter() - start,
         }
+        out.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(
+            out / "config.yaml", yaml.safe_dump(config.model_dump(), sort_keys=False)
+        )
         return _row(parse_run_record(write_run_record(result_path, record)))
     return _row(outcome.record)
 
@@ -228,22 +284,120 @@ def run_study(
         (cfg.model_dump(), str(out_dir / "runs" / name), str(base_dir), retry_failed)
         for name, cfg, _ in runs
     ]
-    executor, cluster = _executor(study)
     try:
         if study.executor.kind == "local":
-            with executor:
-                rows = list(executor.map(_run_one, *zip(*jobs, strict=True)))
+            rows = _run_local(study, jobs)
         else:
-            futures = [executor.submit(_run_one, *job, pure=False) for job in jobs]
-            rows = executor.gather(futures)
-            executor.close()
-    finally:
-        if cluster is not None:
-            cluster.close()
+            rows = _run_dask(study, jobs)
+    except StudyInterrupted as stop:  # runs.csv and summary.md for what finished
+        done = [r for r in stop.rows if r is not None]
+        write_runs_csv(out_dir / "runs.csv", done)
+        write_text_atomic(out_dir / "summary.md", summary_markdown(done))
+        stop.rows = done
+        raise
     write_runs_csv(out_dir / "runs.csv", rows)
     write_text_atomic(out_dir / "summary.md", summary_markdown(rows))
     save_study_plots(out_dir, rows)
     return rows
+
+
+class StudyInterrupted(PinograspError):
+    """Ctrl-C or SIGTERM stopped a study; ``rows`` are the runs that finished."""
+
+    def __init__(self, rows: list):
+        self.rows = rows
+        super().__init__("study interrupted")
+
+
+def _dead_worker_row(job: tuple) -> dict:
+    config = validate_run_config(job[0])
+    return {
+        "method": config.optimizer.method,
+        "object": _label(job[0]["object"]),
+        "hand": _label(job[0]["hand"]),
+        "seed": config.seed,
+        "final_quality": math.nan,
+        "final_epsilon": math.nan,
+        "final_condition_number": math.nan,
+        "feasible": False,
+        "evaluations": 0,
+        "wall_time_s": 0.0,
+        "status": "failed",
+        "error": "the worker process running it died, also when it ran alone (killed by the "
+        "out-of-memory killer or a signal?)",
+        "holds": "",
+        "directions_held": "",
+    }
+
+
+def _pool_pass(jobs: list, indices: list[int], workers: int, rows: list) -> list[int]:
+    """Run ``indices`` of ``jobs`` in a fresh pool, filling ``rows``; the indices whose future
+    the pool's breaking took along (a dead worker breaks the whole pool)."""
+    import os
+    import signal
+    from concurrent.futures import as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    broken = []
+    pool = ProcessPoolExecutor(max_workers=workers)
+    futures = {pool.submit(_run_one, *jobs[i]): i for i in indices}
+    try:
+        for future in as_completed(futures):
+            i = futures[future]
+            try:
+                rows[i] = future.result()
+            except BrokenProcessPool:
+                broken.append(i)
+            except Exception as exc:  # a bug in a worker: a failed row, the study goes on
+                rows[i] = {**_dead_worker_row(jobs[i]), "error": f"{type(exc).__name__}: {exc}"}
+    except KeyboardInterrupt:
+        for future in futures:
+            future.cancel()  # the queued ones
+        # the running ones: interrupted, they record what they have (pool._processes is the
+        # executor's own table of its worker processes)
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            try:
+                os.kill(process.pid, signal.SIGINT)
+            except (ProcessLookupError, OSError):
+                pass
+        pool.shutdown(wait=True, cancel_futures=True)
+        for future, i in futures.items():
+            if future.done() and not future.cancelled() and future.exception() is None:
+                rows[i] = future.result()
+        raise StudyInterrupted(rows) from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return broken
+
+
+def _run_local(study: StudyConfig, jobs: list) -> list:
+    """The jobs in worker processes. A dead worker breaks the pool; the runs it took along are
+    then run again one at a time, each in its own worker, and the one whose worker dies again
+    becomes a failed row (the study goes on). Ctrl-C cancels the queued runs, interrupts the
+    running ones (they record ``interrupted``) and raises :class:`StudyInterrupted`."""
+    rows: list = [None] * len(jobs)
+    broken = _pool_pass(jobs, list(range(len(jobs))), study.workers, rows)
+    for i in broken:
+        if _pool_pass(jobs, [i], 1, rows):
+            rows[i] = _dead_worker_row(jobs[i])
+    return rows
+
+
+def _run_dask(study: StudyConfig, jobs: list) -> list:
+    executor, cluster = _executor(study)
+    try:
+        futures = [executor.submit(_run_one, *job, pure=False) for job in jobs]
+        try:
+            rows = executor.gather(futures)
+        except KeyboardInterrupt:
+            done = [f.result() if f.status == "finished" else None for f in futures]
+            executor.cancel(futures)
+            raise StudyInterrupted(done) from None
+        executor.close()
+        return rows
+    finally:
+        if cluster is not None:
+            cluster.close()
 
 
 def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:

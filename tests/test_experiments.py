@@ -307,3 +307,112 @@ def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
     assert r["method"] == "memetic" and r["evaluations"] == 420  # refinements count in it
     assert info["local_searches"] >= 1
     assert r["final"]["feasible"] and r["final"]["quality"] >= r["initial"]["quality"]
+
+
+# ---------------------------------------------------------------------- signals in every stage
+def _short_paper_run(out: Path, *extra: str) -> int:
+    return run_set(CONFIGS / "paper_parallelepiped.yaml", out, "seed=4", "output.figures=false",
+                   *extra)
+
+
+def test_sigterm_during_the_swarm_keeps_the_best_grasp(tmp_path, monkeypatch, capsys):
+    """What schedulers send: SIGTERM ends the run as Ctrl-C does, with the best grasp so far."""
+    import os
+    import signal
+
+    from pinograsp.evaluation import GraspEvaluator
+
+    original = GraspEvaluator.evaluate_batch
+    calls = {"pso": 0}
+
+    def terminating(self, X, stop_early=False):
+        if not stop_early and len(X) == 42:
+            calls["pso"] += 1
+            if calls["pso"] == 3:
+                os.kill(os.getpid(), signal.SIGTERM)
+        return original(self, X, stop_early)
+
+    monkeypatch.setattr(GraspEvaluator, "evaluate_batch", terminating)
+    out = tmp_path / "run"
+    assert _short_paper_run(out) == 130
+    r = json.loads((out / "result.json").read_text())
+    assert r["status"] == "interrupted" and r["final"]["feasible"]
+    assert r["evaluations"] in (84, 126)
+    assert "interrupted; the best grasp so far is in" in capsys.readouterr().err
+
+
+def test_ctrl_c_inside_ipopt_is_not_swallowed(tmp_path, monkeypatch):
+    """CasADi catches a Ctrl-C inside IPOPT and returns: the refinement notices and the run
+    records ``interrupted`` (not ``completed``) with the swarm's best grasp."""
+    import os
+    import signal
+
+    import casadi as ca
+
+    from pinograsp.refinement import GraspRefiner
+
+    class SwallowingSolver:
+        def __call__(self, x0, **kwargs):
+            try:  # what CasADi does with a KeyboardInterrupt raised inside IPOPT
+                os.kill(os.getpid(), signal.SIGINT)
+                for _ in range(1000):
+                    pass
+            except KeyboardInterrupt:
+                pass
+            return {"x": ca.DM(x0)}
+
+        def stats(self):
+            return {"return_status": "NonIpopt_Exception_Thrown", "iter_count": 0}
+
+    monkeypatch.setattr(GraspRefiner, "_get_solver", lambda self: SwallowingSolver())
+    out = tmp_path / "hybrid"
+    code = run_set(CONFIGS / "default.yaml", out, "optimizer.method=hybrid",
+                   "optimizer.max_evaluations=300", "seed=4", "output.figures=false")
+    assert code == 130
+    r = json.loads((out / "result.json").read_text())
+    assert r["status"] == "interrupted" and r["final"]["feasible"]
+    assert r["optimizer_info"]["refinements"] == []  # the interrupted refinement left no record
+
+
+def test_ctrl_c_while_writing_figures_keeps_a_complete_record(tmp_path, monkeypatch, capsys):
+    from pinograsp.outputs import FiguresWriter
+
+    def interrupted(self, run):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(FiguresWriter, "write", interrupted)
+    out = tmp_path / "run"
+    code = run_set(CONFIGS / "paper_parallelepiped.yaml", out, "seed=4", FAST_SET,
+                   "validation.enabled=false")
+    assert code == 130
+    assert "result.json is complete" in capsys.readouterr().err
+    assert json.loads((out / "result.json").read_text())["status"] == "completed"
+
+
+def test_ctrl_c_during_the_validation(tmp_path, monkeypatch):
+    import pinograsp.experiments as experiments
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiments, "validate_final", interrupted)
+    out = tmp_path / "run"
+    assert _short_paper_run(out, FAST_SET) == 130
+    r = json.loads((out / "result.json").read_text())
+    assert (r["status"], r["stage"]) == ("interrupted", "validation")
+    assert r["final"]["feasible"] and "validation" not in r
+
+
+def test_mesh_repairs_are_recorded_in_the_result(tmp_path):
+    """The parallelepiped with every other face flipped: the run's result.json lists the repair."""
+    box = load_object("parallelepiped")
+    faces = box.faces.copy()
+    faces[::2] = faces[::2, ::-1]
+    path = tmp_path / "flipped_box.ply"
+    trimesh.Trimesh(box.vertices, faces, process=False).export(path)
+    out = tmp_path / "run"
+    code = run_set(CONFIGS / "paper_parallelepiped.yaml", out, "seed=4", FAST_SET,
+                   f"object.path={path}", "output.figures=false", "validation.enabled=false")
+    assert code == 0
+    repairs = json.loads((out / "result.json").read_text())["object"]["repairs"]
+    assert any("winding consistent" in r for r in repairs)

@@ -171,3 +171,99 @@ def test_tiny_object_says_which_scale(tmp_path):
 def test_bad_scale():
     with pytest.raises(MeshError, match="scale must be a positive number"):
         load_object("duck", scale=-1)
+
+
+# ---------------------------------------------------------------------- robustness catalogue
+def test_half_flipped_box_is_made_consistent_and_outward(tmp_path):
+    """A watertight box with every other face flipped: the winding is repaired (and the whole
+    inverted if it ends inwards) before the closed-surface test, and the repairs are recorded."""
+    box = trimesh.creation.box(extents=(0.1, 0.06, 0.04))
+    faces = box.faces.copy()
+    faces[::2] = faces[::2, ::-1]
+    path = tmp_path / "flipped.stl"
+    trimesh.Trimesh(box.vertices, faces, process=False).export(path)
+    with pytest.warns(MeshWarning, match="made the face winding consistent"):
+        obj = load_object(path)
+    assert obj.is_closed and obj.mesh.volume > 0
+    assert_close(obj.mesh.volume, 0.1 * 0.06 * 0.04, 1e-9, "volume (STL stores float32)")
+    assert any("consistent" in r for r in obj.repairs)
+    # every face normal points away from the centre (outward)
+    assert np.all(np.einsum("ij,ij->i", obj.face_normals, obj.mesh.triangles_center) > 0)
+
+
+def test_non_finite_vertices_are_named(tmp_path):
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=0.04)
+    v = sphere.vertices.copy()
+    v[7] = np.nan
+    v[20, 1] = np.inf
+    path = tmp_path / "nan.obj"
+    trimesh.Trimesh(v, sphere.faces, process=False).export(path)
+    with pytest.raises(MeshError, match=r"2 vertices have NaN or infinite coordinates .*7, 20"):
+        load_object(path)
+
+
+def test_paths_and_empty_files_get_their_own_messages(tmp_path):
+    with pytest.raises(MissingFileError, match="mesh file not found: .*models/mug"):
+        load_object(tmp_path / "models" / "mug")  # a path without extension, not a name
+    empty = tmp_path / "empty.stl"
+    empty.write_bytes(b"")
+    with pytest.raises(MeshError, match="empty.stl"):
+        load_object(empty)
+    assert load_object("parallelepiped").repairs == ()
+
+
+def _damaged_mesh(rng: np.random.Generator):
+    """A random closed mesh with random damage: holes, flipped faces, NaNs, duplicate faces,
+    slivers, scale errors."""
+    mesh = [
+        lambda: trimesh.creation.icosphere(subdivisions=int(rng.integers(1, 3)), radius=0.04),
+        lambda: trimesh.creation.box(extents=rng.uniform(0.02, 0.1, 3)),
+        lambda: trimesh.creation.cylinder(radius=0.02, height=0.08, sections=12),
+    ][int(rng.integers(3))]()
+    v, f = np.array(mesh.vertices), np.array(mesh.faces)
+    for _ in range(int(rng.integers(0, 4))):
+        kind = int(rng.integers(6))
+        if kind == 0 and len(f) > 4:  # holes
+            f = np.delete(f, rng.choice(len(f), size=int(rng.integers(1, 3)), replace=False), 0)
+        elif kind == 1:  # flipped faces
+            idx = rng.random(len(f)) < 0.3
+            f[idx] = f[idx, ::-1]
+        elif kind == 2:  # a NaN or infinity
+            v[int(rng.integers(len(v))), int(rng.integers(3))] = rng.choice([np.nan, np.inf])
+        elif kind == 3:  # duplicate faces
+            f = np.vstack([f, f[rng.choice(len(f), size=3)]])
+        elif kind == 4:  # slivers / degenerate faces
+            a = int(rng.integers(len(v)))
+            f = np.vstack([f, [[a, a, (a + 1) % len(v)]]])
+        else:  # wrong units
+            v = v * rng.choice([1000.0, 0.001])
+    return v, f
+
+
+def _damaged_meshes_load_or_fail_clearly(tmp_path, count: int) -> None:
+    rng = np.random.default_rng(2026)
+    outcomes = {"loaded": 0, "refused": 0}
+    for k in range(count):
+        v, f = _damaged_mesh(rng)
+        path = tmp_path / f"m{k % 7}.{'obj' if k % 2 else 'ply'}"
+        trimesh.Trimesh(v, f, process=False).export(path)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", MeshWarning)
+                obj = load_object(path)
+        except (MeshError, MissingFileError) as exc:
+            assert str(exc) and "Traceback" not in str(exc)
+            outcomes["refused"] += 1
+            continue
+        # a mesh that loads passes every check
+        assert np.isfinite(obj.vertices).all() and len(obj.faces) > 0
+        assert 0.01 <= float(np.linalg.norm(obj.mesh.extents)) <= 3.0
+        if obj.is_closed:
+            assert obj.mesh.volume > 0 and abs(obj.mesh.center_mass).max() < 1e-9
+        outcomes["loaded"] += 1
+    assert outcomes["loaded"] > 0 and outcomes["refused"] > 0
+
+
+def test_damaged_meshes_fuzz_1000(tmp_path):
+    """1,000 randomly damaged meshes: each loads and passes every check, or fails clearly."""
+    _damaged_meshes_load_or_fail_clearly(tmp_path, 1000)

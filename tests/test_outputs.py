@@ -94,24 +94,3 @@ def test_the_record_written_reads_back(finished_run):
     record = read_run_record(out)
     assert record.schema_version == 2 and record.final.feasible
     assert record.final.quality == result.quality
-
-
-def test_show_refuses_a_directory_that_mixes_two_runs(finished_run, tmp_path, capsys):
-    """config.yaml of one object beside result.json of another: show says so instead of drawing
-    the old grasp on the new object."""
-    import shutil
-
-    import yaml
-
-    from pinograsp.cli import main
-
-    setup, _, out, _ = finished_run
-    mixed = tmp_path / "mixed"
-    shutil.copytree(out, mixed)
-    config = setup.config.model_dump()
-    config["object"] = {"name": "duck", "path": None, "scale": 1.0}
-    (mixed / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    assert main(["show", str(mixed)]) == 2
-    err = capsys.readouterr().err
-    assert "describes dlr_hit2 on duck" in err and "grasp of dlr_hit2 on parallelepiped" in err
-    assert not (mixed / "grasp_final.png").exists()

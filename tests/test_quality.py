@@ -263,3 +263,69 @@ def test_force_closure_agrees_with_an_lp_oracle_on_random_grasps():
         counted_fc += fc
     assert agree == cases
     assert 0 < counted_fc < cases
+
+
+# ---------------------------------------------------------------------- fuzz
+def _random_wrench_set(rng: np.random.Generator) -> np.ndarray:
+    """Random, rank-deficient, coplanar, duplicated, huge, tiny, or zero wrench sets."""
+    n = int(rng.integers(1, 48))
+    kind = int(rng.integers(7))
+    W = rng.normal(size=(n, 6))
+    if kind == 1:  # rank-deficient: in a random k-dimensional subspace
+        k = int(rng.integers(1, 6))
+        W = rng.normal(size=(n, k)) @ rng.normal(size=(k, 6))
+    elif kind == 2:  # coplanar: in an affine hyperplane
+        u = rng.normal(size=6)
+        u /= np.linalg.norm(u)
+        W = W - np.outer(W @ u - rng.normal(), u)
+    elif kind == 3:  # duplicated rows
+        W = W[rng.integers(0, n, size=n)]
+    elif kind == 4:  # huge or tiny magnitudes
+        W = W * 10.0 ** rng.uniform(-12, 12)
+    elif kind == 5:  # zeros and a pyramid-like structure
+        W[rng.random(n) < 0.3] = 0.0
+    elif kind == 6:  # real contact wrenches, sometimes with several contacts at one point
+        k = max(1, n // 8)
+        p = rng.normal(scale=0.03, size=(k, 3))
+        nrm = rng.normal(size=(k, 3))
+        nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+        if rng.random() < 0.3:
+            p[:] = p[0]
+        W = primitive_wrenches(p, nrm, float(rng.uniform(0, 1)), int(rng.integers(1, 9)), 0.05)
+    return W
+
+
+def _fuzz_epsilon(count: int) -> None:
+    import warnings
+
+    from pinograsp.quality import (
+        DegenerateWrenchWarning,
+        epsilon_of_wrenches,
+        force_closure_epsilon,
+    )
+
+    rng = np.random.default_rng(7)
+    positive = 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DegenerateWrenchWarning)
+        for _ in range(count):
+            W = _random_wrench_set(rng)
+            eps = epsilon_of_wrenches(W)
+            assert np.isfinite(eps) and eps >= 0.0
+            assert 0.0 <= force_closure_epsilon(W) <= eps
+            positive += eps > 0
+    assert positive > 0
+    with pytest.raises(QualityInputError, match="NaN"):
+        epsilon_of_wrenches(np.full((8, 6), np.nan))
+    with pytest.raises(QualityInputError, match=r"shape \(n, 6\)"):
+        epsilon_of_wrenches(np.ones((8, 3)))
+
+
+def test_epsilon_fuzz():
+    """3,000 wrench sets of every awkward kind through epsilon: a finite value >= 0, always."""
+    _fuzz_epsilon(3_000)
+
+
+@pytest.mark.slow
+def test_epsilon_fuzz_100k():
+    _fuzz_epsilon(100_000)

@@ -169,3 +169,94 @@ def test_runs_carry_the_simulated_success_and_validate_rewrites_them(local_study
     again = read_rows(copy / "runs.csv")
     assert [r["holds"] for r in again] == [r["holds"] for r in rows]
     assert all((p / "validation.json").is_file() for p in (copy / "runs").iterdir())
+
+
+# ---------------------------------------------------------------------- robustness
+@pytest.fixture
+def study_copy(local_study, tmp_path):
+    """A private copy of the finished tiny study (the tests below damage it)."""
+    import shutil
+
+    src_tmp, src = local_study
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    return out
+
+
+def test_a_changed_configuration_is_rerun_and_said_so(study_copy, tmp_path, capfd):
+    """Rerunning into the same --out with a larger budget reruns the runs (not silently keeping
+    the old ones) and says why."""
+    path = write_study(tmp_path, base={**STUDY["base"], "optimizer": {
+        "max_evaluations": 126, "swarm_size": 42}})
+    assert main(["study", str(path), "--out", str(study_copy)]) == 0
+    err = capfd.readouterr().err
+    assert "rerunning it: it was run with another configuration (optimizer.max_evaluations: " \
+           "84 -> 126)" in err
+    assert {r["evaluations"] for r in read_rows(study_copy / "runs.csv")} == {"126"}
+
+
+def test_a_truncated_run_record_is_redone_and_said_so(study_copy, tmp_path, capfd):
+    runs = sorted((study_copy / "runs").iterdir())
+    (runs[0] / "result.json").write_text('{"name": "trunc')
+    assert main(["study", str(write_study(tmp_path)), "--out", str(study_copy)]) == 0
+    assert "redoing it, its result.json is unusable" in capfd.readouterr().err
+    assert json.loads((runs[0] / "result.json").read_text())["status"] == "completed"
+
+
+_ORIGINAL_RUN_ONE = None  # the real worker, for the wrappers below (module level: picklable)
+
+
+def _killed_for_seed_7(config_dict, *args):
+    import os
+    import signal
+
+    if config_dict["seed"] == 7 and config_dict["optimizer"]["method"] == "pso":
+        os.kill(os.getpid(), signal.SIGKILL)  # as the out-of-memory killer would
+    return _ORIGINAL_RUN_ONE(config_dict, *args)
+
+
+def _interrupting_after_seed_2(config_dict, *args):
+    import os
+    import signal
+
+    row = _ORIGINAL_RUN_ONE(config_dict, *args)
+    if config_dict["seed"] == 2 and config_dict["optimizer"]["method"] == "pso":
+        os.kill(os.getppid(), signal.SIGINT)  # Ctrl-C reaches the study's process
+    return row
+
+
+def _wrap_worker(monkeypatch, wrapper):
+    global _ORIGINAL_RUN_ONE
+    import pinograsp.studies as studies
+
+    _ORIGINAL_RUN_ONE = studies._run_one
+    monkeypatch.setattr(studies, "_run_one", wrapper)  # the workers are forked: they see it
+
+
+def test_a_dead_worker_becomes_a_failed_row(tmp_path, monkeypatch, capfd):
+    """A worker killed (as by the out-of-memory killer) while running one run: that run becomes a
+    failed row, the runs it took along are redone in a fresh pool, and the study goes on."""
+    _wrap_worker(monkeypatch, _killed_for_seed_7)
+    out = tmp_path / "out"
+    assert main(["study", str(write_study(tmp_path)), "--out", str(out)]) == 1
+    rows = {(r["method"], r["seed"]): r for r in read_rows(out / "runs.csv")}
+    assert len(rows) == 4
+    assert rows["pso", "7"]["status"] == "failed"
+    assert "worker process running it died, also when it ran alone" in (
+        out / "summary.md"
+    ).read_text()
+    assert all(r["status"] == "completed" for k, r in rows.items() if k != ("pso", "7"))
+
+
+def test_ctrl_c_on_a_study_writes_what_finished_and_exits_130(tmp_path, monkeypatch, capfd):
+    _wrap_worker(monkeypatch, _interrupting_after_seed_2)
+    out = tmp_path / "out"
+    path = write_study(tmp_path, workers=1)
+    assert main(["study", str(path), "--out", str(out)]) == 130
+    err = capfd.readouterr().err
+    assert "interrupted;" in err and "run the same command again to resume" in err
+    rows = read_rows(out / "runs.csv")
+    assert 1 <= len(rows) < 4  # what finished, and the queued runs were not started
+    assert (out / "summary.md").is_file()
+    started = [p for p in (out / "runs").iterdir() if (p / "result.json").is_file()]
+    assert len(started) < 4

@@ -42,8 +42,13 @@ def refine_swarm(
     history = list(result.history)
     evaluations = result.evaluations
     records = []
+    status = result.status
     for x, qk in starts:
-        out = refiner.refine(x)
+        try:
+            out = refiner.refine(x)
+        except KeyboardInterrupt:  # Ctrl-C / SIGTERM during IPOPT: keep the best so far
+            status = "interrupted"
+            break
         evaluations += out.exact_evaluations  # the start's re-scoring and one per round
         records.append(
             {
@@ -65,7 +70,7 @@ def refine_swarm(
         quality=best_q,
         evaluations=evaluations,
         wall_time_s=result.wall_time_s + sum(r["wall_time_s"] for r in records),
-        status=result.status,
+        status=status,
         history=history,
         method=method,
         info=info,

@@ -9,6 +9,21 @@ import numpy as np
 from .base import OutputWriter, RunOutputs
 
 
+def read_history(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(evaluations, best quality) of a history.csv (:class:`RunRecordError` when unusable)."""
+    from ..record import RunRecordError
+
+    try:
+        rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if rows.shape[1] != 3 or not np.isfinite(rows[:, 0]).all():
+            raise ValueError(f"expected 3 numeric columns, got shape {rows.shape}")
+    except (OSError, ValueError) as exc:
+        raise RunRecordError(
+            f"{path} is missing or corrupt ({exc}); the convergence figure needs it"
+        ) from exc
+    return rows[:, 0], rows[:, 2]
+
+
 class FiguresWriter(OutputWriter):
     """matplotlib figures of the initial and final grasps and of the convergence."""
 
@@ -39,8 +54,7 @@ class FiguresWriter(OutputWriter):
             )
             written.append(path)
         if run.history is None:
-            rows = np.loadtxt(out_dir / "history.csv", delimiter=",", skiprows=1, ndmin=2)
-            evals, best = rows[:, 0], rows[:, 2]
+            evals, best = read_history(out_dir / "history.csv")
         else:
             evals = [h.evaluations for h in run.history]
             best = [h.best_quality for h in run.history]

@@ -9,12 +9,16 @@ import casadi as ca
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .. import interrupts
 from ..casadi_kinematics import CasadiKinematics
 from ..evaluation import EvaluationResult, GraspEvaluator
 from ..spatial import PalmPose
 from .rounds import RoundData, SurfaceFitter, exchange_facets, round_data
 from .settings import RefinementResult, RefinementSettings, _why, check_refinable
 from .structure import NLPStructure, build_structure
+
+#: IPOPT statuses of a solve that a signal ended (CasADi catches the KeyboardInterrupt)
+_INTERRUPTED_STATUSES = ("User_Requested_Stop",)
 
 
 @dataclass
@@ -178,7 +182,11 @@ class GraspRefiner:
             out.ipopt_status.append(f"error: {exc}")
             return None
         stats = solver.stats()
-        out.ipopt_status.append(str(stats.get("return_status")))
+        status = str(stats.get("return_status"))
+        if status in _INTERRUPTED_STATUSES or interrupts.requested():
+            out.ipopt_status.append(f"interrupted ({status})")
+            raise KeyboardInterrupt("IPOPT was interrupted")  # CasADi swallowed the Ctrl-C
+        out.ipopt_status.append(status)
         out.ipopt_iterations.append(int(stats.get("iter_count", 0)))
         return np.asarray(sol["x"]).ravel()
 
