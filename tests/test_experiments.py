@@ -339,6 +339,7 @@ def test_sigterm_during_the_swarm_keeps_the_best_grasp(tmp_path, monkeypatch, ca
     assert r["status"] == "interrupted" and r["final"]["feasible"]
     assert r["evaluations"] in (84, 126)
     assert "interrupted; the best grasp so far is in" in capsys.readouterr().err
+    assert not (out / "grasps.json").exists()  # after a signal: no plan, simulation or exports
 
 
 def test_ctrl_c_inside_ipopt_is_not_swallowed(tmp_path, monkeypatch):
@@ -416,3 +417,18 @@ def test_mesh_repairs_are_recorded_in_the_result(tmp_path):
     assert code == 0
     repairs = json.loads((out / "result.json").read_text())["object"]["repairs"]
     assert any("winding consistent" in r for r in repairs)
+
+
+def test_ctrl_c_during_the_seed_search(tmp_path, monkeypatch, capsys):
+    from pinograsp.evaluation import GraspEvaluator
+
+    def interrupted(self, X, stop_early=False):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(GraspEvaluator, "evaluate_batch", interrupted)
+    out = tmp_path / "run"
+    assert _short_paper_run(out) == 130
+    assert "interrupted during the seed grasp search" in capsys.readouterr().err
+    r = json.loads((out / "result.json").read_text())
+    assert (r["status"], r["stage"]) == ("interrupted", "seed_grasp")
+    assert (out / "config.yaml").is_file()

@@ -260,3 +260,15 @@ def test_ctrl_c_on_a_study_writes_what_finished_and_exits_130(tmp_path, monkeypa
     assert (out / "summary.md").is_file()
     started = [p for p in (out / "runs").iterdir() if (p / "result.json").is_file()]
     assert len(started) < 4
+
+
+def test_study_errors_name_the_key_without_pydantic_dumps(tmp_path, capsys):
+    path = write_study(tmp_path, seeds="many")
+    assert main(["study", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "invalid study configuration: seeds: Input should be a valid list" in err
+    assert "https://" not in err and err.count("\n") == 1
+    path = write_study(tmp_path, base={**STUDY["base"], "optimizer": {"max_evaluation": 10}})
+    assert main(["study", str(path), "--out", str(tmp_path / "o")]) == 2
+    assert "unknown key 'max_evaluation' in 'base.optimizer'" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
