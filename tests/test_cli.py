@@ -85,8 +85,9 @@ def test_show_on_a_damaged_result_json(finished_run_dir, capsys, content, messag
     assert err.startswith("pinograsp: error: ") and message in err
 
 
-def test_show_on_a_corrupt_history(finished_run_dir, capsys):
-    (finished_run_dir / "history.csv").write_text("evaluations,wall\n1,x,y,z\n")
+@pytest.mark.parametrize("text", ["evaluations,wall\n1,x,y,z\n", "a,b\n1,2\n3,4\n", ""])
+def test_show_on_a_corrupt_history(finished_run_dir, capsys, text):
+    (finished_run_dir / "history.csv").write_text(text)
     assert main(["show", str(finished_run_dir)]) == 2
     assert "history.csv is missing or corrupt" in capsys.readouterr().err
 
