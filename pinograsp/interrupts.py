@@ -58,3 +58,4 @@ def signals_as_interrupts():
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        clear()  # a request belongs to the block that saw it

@@ -36,3 +36,18 @@ def test_a_swallowed_interrupt_is_raised_again():
             pass
         with pytest.raises(KeyboardInterrupt):
             interrupts.raise_if_requested()
+
+
+def test_the_request_ends_with_the_block():
+    """A request seen inside the block does not leak into later code (a refinement run outside
+    any block must not raise it again)."""
+    with interrupts.signals_as_interrupts():
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(10_000):
+                pass
+        except KeyboardInterrupt:
+            pass
+        assert interrupts.requested()
+    assert not interrupts.requested()
+    interrupts.raise_if_requested()  # nothing to raise
