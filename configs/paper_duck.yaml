@@ -13,3 +13,5 @@ optimizer: {method: pso, max_evaluations: 10000, swarm_size: 42, c1: 0.5, c2: 0.
 # may cut 1 mm into the object, force closure is epsilon > 0, no balancing squeeze is required.
 # The defaults (configs/default.yaml) are stricter; see docs/validation.md.
 feasibility: {link_clearance: null, force_closure_tolerance: 0.0, squeeze: false}
+# The paper's seed grasp: random trial and error (the default approaches and closes the hand).
+seed_grasp: {method: random}

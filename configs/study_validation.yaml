@@ -13,6 +13,7 @@ base:  # configs/default.yaml, without figures, one hull thread per worker
   optimizer: {method: pso, max_evaluations: 10000, swarm_size: 42}
   output: {figures: false}
   threads: 1
+  seed_grasp: {method: random}  # as when its results were produced
 methods: [pso]
 objects: [parallelepiped, duck]
 hands: [dlr_hit2]

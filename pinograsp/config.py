@@ -238,6 +238,12 @@ class ValidationConfig(ConfigSection):
 
 
 class SeedGraspConfig(ConfigSection):
+    """The seed grasp's search (``pinograsp.seed``)."""
+
+    method: Literal["approach", "random"] = Field(
+        SEED_DEFAULTS["method"], description="approach: palm along a surface normal, fingers "
+        "closed until they touch; random: the paper's trial and error"
+    )
     max_poses: int = Field(SEED_DEFAULTS["max_poses"], ge=1)
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)

@@ -198,6 +198,7 @@ def run(
                 ev,
                 rng,
                 max_poses=config.seed_grasp.max_poses,
+                method=config.seed_grasp.method,
                 samples_per_pose=config.seed_grasp.samples_per_pose,
                 combinations_per_pose=config.seed_grasp.combinations_per_pose,
             )
@@ -334,19 +335,14 @@ def validate_final(
     feasible grasps (k in all) are simulated in order of quality and the first that holds becomes
     the final grasp (the best one when none does). Returns (final, validation.json dict or None, the final's plan record).
     """
-    from .validation import make_validator, plan_record, validation_record
+    from .validation import grasp_from_record, make_validator, plan_record, validation_record
 
     config = setup.config
     if not config.validation.enabled:
         from .sim.validator import planner_from_config
 
         planner = setup.evaluator.planner or planner_from_config(config, setup.hand, setup.object)
-        plan = planner.plan(
-            final.q,
-            final.palm,
-            final.contact_points,
-            final.contact_normals,
-        )
+        plan = planner.plan(*grasp_from_record(setup.hand, grasp_record(setup, final)))
         return final, None, plan_record(setup.hand, plan)
     validator = make_validator(config, setup.hand, setup.object)
     tried = []
@@ -355,11 +351,10 @@ def validate_final(
         candidate = setup.evaluator.evaluate(x) if x is not result.x else final
         if not candidate.feasible and tried:
             continue
+        # the grasp as result.json will hold it (joint positions by name, the palm as a
+        # quaternion), so that `pinograsp validate` of the run reproduces this simulation
         plan, outcome = validator.validate(
-            candidate.q,
-            candidate.palm,
-            candidate.contact_points,
-            candidate.contact_normals,
+            *grasp_from_record(setup.hand, grasp_record(setup, candidate))
         )
         tried.append(
             {

@@ -1,6 +1,18 @@
-"""The seed grasp: the paper's "initial force-closure grasp by trial and error".
+"""The seed grasp: the first feasible grasp, from which the search starts.
 
-Palm poses are drawn around the object: a uniformly random orientation, and a position that puts
+Two methods (``seed_grasp.method``):
+
+- ``approach`` (default; GraspIt!'s auto-grasp): a surface point is drawn, the palm approaches
+  along its inward normal (the hand's approach axis — palm origin to the mid-range grasp centre —
+  turned onto it, a random roll about it), is backed off until the palm clears the object, and
+  every finger closes along its own joint path (each joint from its opening limit to its closing
+  limit; joints that move the fingertip sideways stay at mid-range) until its fingertip sphere
+  touches the surface. The touching contacts are scored by the full evaluator (one evaluation an
+  approach).
+- ``random`` (the paper's "initial force-closure grasp by trial and error", kept for the paper's
+  configurations): see below.
+
+For ``random``, palm poses are drawn around the object: a uniformly random orientation, and a position that puts
 the hand's grasp centre (the mean fingertip centre at mid-range joints) near the object's COM, with
 a random offset. For each pose, contact candidates are drawn uniformly *on the surface* (by area,
 then turned into chart coordinates with the chart's inverse, so that a distorted chart does not
@@ -20,7 +32,12 @@ from .evaluation import EvaluationResult, GraspEvaluator
 from .spatial import PalmPose
 
 #: the seed search's budget per call (config section ``seed_grasp``)
-SEED_DEFAULTS = {"max_poses": 2000, "samples_per_pose": 96, "combinations_per_pose": 8}
+SEED_DEFAULTS = {
+    "method": "approach",
+    "max_poses": 2000,
+    "samples_per_pose": 96,
+    "combinations_per_pose": 8,
+}
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -97,6 +114,7 @@ def find_seed_grasp(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
     max_poses: int = SEED_DEFAULTS["max_poses"],
+    method: str = SEED_DEFAULTS["method"],
     samples_per_pose: int = SEED_DEFAULTS["samples_per_pose"],
     combinations_per_pose: int = SEED_DEFAULTS["combinations_per_pose"],
     offset: float = 0.5,
@@ -105,12 +123,14 @@ def find_seed_grasp(
     polish_rounds: int = 12,
     polish_population: int = 16,
 ) -> SeedResult:
-    """Search palm poses and contacts at random until a feasible force-closure grasp appears.
+    """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`) or ``random``
+    (palm poses and contacts at random until a feasible force-closure grasp appears).
 
     Args:
         evaluator: the grasp evaluator (hand, object, chart, checks).
         rng: the random generator (the same seed gives the same seed grasp).
-        max_poses: palm poses to try before giving up.
+        max_poses: palm poses (approaches) to try before giving up.
+        method: ``approach`` or ``random``; the arguments below are ``random``'s.
         samples_per_pose: surface points drawn per pose.
         combinations_per_pose: contact combinations scored per pose.
         offset: random palm offset as a fraction of the object's max radius.
@@ -124,6 +144,12 @@ def find_seed_grasp(
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
     """
+    if method == "approach":
+        return approach_seed_grasp(evaluator, rng, max_poses)
+    if method != "random":
+        from .errors import UnknownNameError
+
+        raise UnknownNameError("seed grasp method", method, ["approach", "random"])
     hand, obj = evaluator.hand, evaluator.object
     r = hand.fingertip_radius
     tips_mid, _ = hand.tip_jacobians(hand.neutral()[None])
@@ -189,5 +215,210 @@ def find_seed_grasp(
         f"no feasible grasp of {obj.name} with {hand.name} after {max_poses} palm poses "
         f"({evaluations} evaluations): the object may be too large or too small for the hand"
         f"{detail}",
+        evaluations=evaluations,
+    )
+
+
+# ---------------------------------------------------------------------- approach and close
+@dataclass(frozen=True)
+class ClosingMotion:
+    """How a hand closes: per joint an opening and a closing value, and the approach axis.
+
+    Attributes:
+        q_open, q_closed: (nq,) the path's ends (joints that move the fingertip sideways hold
+            their mid-range value at both ends).
+        centre_P: (3,) [m] the grasp centre (mean fingertip at mid-range), palm frame.
+        axis_P: (3,) unit approach axis, palm origin -> grasp centre.
+    """
+
+    q_open: np.ndarray
+    q_closed: np.ndarray
+    centre_P: np.ndarray
+    axis_P: np.ndarray
+
+
+def closing_motion(hand, margin: float = 0.05, curl: float = 0.5) -> ClosingMotion:
+    """Read the closing direction of every joint off the hand's Jacobians at mid-range.
+
+    A joint closes its finger when it curls it: its fingertip velocity points back towards the
+    palm origin (cosine with the tip's inward direction above ``curl``, as flexion joints do); a
+    joint that mostly moves the tip sideways (an abduction) holds its mid-range value. ``margin``
+    (fraction of the range) keeps the path's ends off the limits. The approach axis runs from the
+    palm origin through the grasp centre (the mean fingertip at mid-range).
+    """
+    q_mid = hand.neutral()
+    tips, J = hand.tip_jacobians(q_mid[None])
+    centre = tips[0].mean(axis=0)
+    norm = float(np.linalg.norm(centre))
+    if norm < 1e-9:
+        raise PinograspError(f"{hand.name}: the grasp centre is at the palm origin")
+    q_open, q_closed = q_mid.copy(), q_mid.copy()
+    span = hand.upper - hand.lower
+    for i, finger in enumerate(hand.fingers):
+        inward = -tips[0, i] / max(float(np.linalg.norm(tips[0, i])), 1e-12)
+        for j in finger.q_indices:
+            column = J[0, i, :, j]
+            cos = float(column @ inward) / max(float(np.linalg.norm(column)), 1e-12)
+            if abs(cos) < curl:
+                continue
+            lo, hi = hand.lower[j] + margin * span[j], hand.upper[j] - margin * span[j]
+            q_open[j], q_closed[j] = (lo, hi) if cos > 0 else (hi, lo)
+    return ClosingMotion(q_open, q_closed, centre, centre / norm)
+
+
+def _rotation_onto(a: np.ndarray, b: np.ndarray, roll: float) -> np.ndarray:
+    """A rotation R with R a = b (unit vectors), then rolled by ``roll`` [rad] about b."""
+    v, c = np.cross(a, b), float(a @ b)
+    if np.linalg.norm(v) < 1e-9:
+        base = np.eye(3) if c > 0 else Rotation.from_rotvec(np.pi * _orthogonal(a)).as_matrix()
+    else:
+        base = Rotation.from_rotvec(v / np.linalg.norm(v) * np.arctan2(np.linalg.norm(v), c))
+        base = base.as_matrix()
+    return Rotation.from_rotvec(roll * b).as_matrix() @ base
+
+
+def _orthogonal(a: np.ndarray) -> np.ndarray:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    v = np.cross(a, helper)
+    return v / np.linalg.norm(v)
+
+
+def approach_and_close(
+    evaluator: GraspEvaluator,
+    motion: ClosingMotion,
+    point: np.ndarray,
+    normal: np.ndarray,
+    roll: float,
+    steps: int = 24,
+    standoff_step: float = 0.006,
+    clearance: float = 0.002,
+):
+    """One approach: the candidate vector whose fingertips touch the object, or None.
+
+    The palm's approach axis is turned onto -``normal`` at ``point`` and rolled by ``roll``. The
+    palm then comes in along the normal in ``standoff_step`` [m] steps, from where the grasp
+    centre is a hand's reach away from ``point`` to where it is an object's radius inside; at the
+    first stand-off where the palm clears the object by ``clearance`` at the open hand and every
+    finger, closing along its path, touches with its fingertip sphere, the touches are the
+    contacts (the farthest such stand-off: the fingers reach out, their links stay clear).
+    None when no stand-off works.
+    """
+    from .evaluation import shape_distances
+
+    hand, obj = evaluator.hand, evaluator.object
+    r = hand.fingertip_radius
+    R = _rotation_onto(motion.axis_P, -normal, roll)
+    palm_shapes = [k for k, s in enumerate(hand.collision_shapes) if s.joint_id == 0]
+    s = np.linspace(0.0, 1.0, steps)
+    Q = motion.q_open + s[:, None] * (motion.q_closed - motion.q_open)
+    tips_P, _ = hand.tip_jacobians(Q)  # (S, F, 3), the same for every stand-off
+    F = len(hand.fingers)
+    reach = float(np.linalg.norm(motion.centre_P))
+    for h in np.arange(reach, -obj.max_radius, -standoff_step):
+        t = point + h * normal - R @ motion.centre_P  # grasp centre h along the normal
+        palm = PalmPose(t, R)
+        tips = palm.to_object(tips_P.reshape(-1, 3)).reshape(steps, F, 3)
+        gap = obj.signed_distance(tips.reshape(-1, 3)).reshape(steps, F) - r
+        touched = gap <= 0
+        if not touched.any(axis=0).all():
+            continue  # some finger does not reach yet: come closer
+        first = touched.argmax(axis=0)
+        if (first == 0).any():
+            return None  # a finger touches while still open: closer only gets worse
+        if palm_shapes and shape_distances(hand, obj, motion.q_open, palm, palm_shapes).min() < (
+            clearance
+        ):
+            return None
+        rows = np.arange(F)
+        g0, g1 = gap[first - 1, rows], gap[first, rows]
+        a = (g0 / (g0 - g1))[:, None]  # linear interpolation of each touch
+        contact_tips = tips[first - 1, rows] + a * (tips[first, rows] - tips[first - 1, rows])
+        surface, _ = obj.closest_points(contact_tips)
+        chart = evaluator.chart
+        if getattr(chart, "removed_face", None) is not None and np.any(
+            surface.faces == chart.removed_face
+        ):
+            return None
+        coords = chart.inverse(surface.points, surface.faces)
+        return evaluator.encode(coords, palm)
+    return None
+
+
+def approach_seed_grasp(
+    evaluator: GraspEvaluator,
+    rng: np.random.Generator,
+    max_poses: int = SEED_DEFAULTS["max_poses"],
+    polish_every: int = 10,
+    polish_rounds: int = 12,
+    polish_population: int = 16,
+    progress: bool | None = None,
+) -> SeedResult:
+    """Approach-and-close seed grasps until one is feasible (see the module docstring).
+
+    Every ``polish_every`` approaches (and at once for a force-closure grasp that only lacks its
+    squeeze) the best candidate so far is polished by the local search of the random method.
+
+    Raises:
+        NoFeasibleGraspError: nothing feasible within ``max_poses`` approaches.
+    """
+    import sys
+
+    hand, obj = evaluator.hand, evaluator.object
+    motion = closing_motion(hand)
+    show = sys.stderr.isatty() if progress is None else progress
+    area = obj.mesh.area_faces
+    evaluations = 0
+    best: tuple[float, np.ndarray] | None = None
+    recent: tuple[float, np.ndarray] | None = None
+    try:
+        for pose in range(1, max_poses + 1):
+            face = int(rng.choice(len(area), p=area / area.sum()))
+            u, v = rng.random(2)
+            if u + v > 1:
+                u, v = 1 - u, 1 - v
+            tri = obj.vertices[obj.faces[face]]
+            point = tri[0] + u * (tri[1] - tri[0]) + v * (tri[2] - tri[0])
+            x = approach_and_close(
+                evaluator,
+                motion,
+                point,
+                obj.face_normals[face],
+                roll=float(rng.uniform(-np.pi, np.pi)),
+            )
+            if show and pose % 10 == 0:
+                sys.stderr.write(f"\rseed grasp: {pose} approaches, {evaluations} evaluations")
+                sys.stderr.flush()
+            if x is None:
+                continue
+            x = np.clip(x, evaluator.lower, evaluator.upper)
+            batch = evaluator.evaluate_batch(x[None])
+            evaluations += 1
+            if batch.feasible[0]:
+                return SeedResult(x, evaluator.evaluate(x), evaluations, pose)
+            quality = float(batch.quality[0])
+            if recent is None or quality > recent[0]:
+                recent = (quality, x)
+            almost = quality > evaluator.floor - 1.0
+            if (almost or pose % polish_every == 0) and recent is not None:
+                xp, qp, used, feasible = _polish(
+                    evaluator, rng, recent[1], recent[0], polish_rounds, polish_population
+                )
+                evaluations += used
+                if feasible:
+                    return SeedResult(xp, evaluator.evaluate(xp), evaluations, pose)
+                if best is None or qp > best[0]:
+                    best = (qp, xp)
+                recent = None
+    finally:
+        if show:
+            sys.stderr.write("\n")
+    detail = ""
+    if best is not None:
+        kinds = sorted({v.kind for v in evaluator.evaluate(best[1]).violations})
+        detail = f"; the best candidate still violated: {', '.join(kinds)}"
+    raise NoFeasibleGraspError(
+        f"no feasible grasp of {obj.name} with {hand.name} after {max_poses} palm poses, each "
+        f"approached and closed ({evaluations} evaluations): the object may be too large or too "
+        f"small for the hand{detail}",
         evaluations=evaluations,
     )

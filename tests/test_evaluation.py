@@ -119,6 +119,6 @@ def test_no_grasp_for_an_object_too_large(tmp_path, dlr):
     with GraspEvaluator(dlr, obj, make_chart("auto", obj)) as ev:
         with pytest.raises(
             NoFeasibleGraspError,
-            match="no feasible grasp of crate with dlr_hit2 after 5 palm poses .* too large or too small",
+            match="no feasible grasp of crate with dlr_hit2 after 5 palm poses.* too large or too small",
         ):
             find_seed_grasp(ev, np.random.default_rng(0), max_poses=5)

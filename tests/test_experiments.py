@@ -257,7 +257,13 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
     assert len(info["refinements"]) == 1
     ref = info["refinements"][0]
     assert ref["ipopt_status"] and ref["final_quality"] >= ref["start_quality"]
-    assert r["final"]["feasible"] and r["final"]["quality"] >= ref["final_quality"] - 1e-12
+    # the run's best is at least the refinement's; the final grasp is the best that holds in
+    # simulation among the validated candidates (the run's best first)
+    tried = r["validation"]["candidates"]
+    assert tried[0]["quality"] >= ref["final_quality"] - 1e-12
+    assert r["final"]["feasible"] and r["final"]["quality"] in [c["quality"] for c in tried]
+    if not tried[0]["holds"]:
+        assert r["final"]["quality"] == tried[-1]["quality"] or not any(c["holds"] for c in tried)
 
 
 def test_hybrid_budget_too_small(tmp_path, capsys):

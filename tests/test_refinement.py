@@ -19,7 +19,7 @@ from pinograsp.seed import find_seed_grasp
 def setup(dlr):
     obj = load_object("parallelepiped")
     ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    seed = find_seed_grasp(ev, np.random.default_rng(4), max_poses=600)
+    seed = find_seed_grasp(ev, np.random.default_rng(4), max_poses=600, method="random")
     yield ev, seed, GraspRefiner(ev)
     ev.close()
 
@@ -69,7 +69,7 @@ def test_surrogate_tracks_exact_quality(setup):
 def test_curved_model_tracks_quality_on_the_duck(dlr):
     obj = load_object("duck")
     with GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted")) as ev:
-        seed = find_seed_grasp(ev, np.random.default_rng(5), max_poses=600)
+        seed = find_seed_grasp(ev, np.random.default_rng(5), max_poses=600, method="random")
         curved, _ = GraspRefiner(ev).tracking(seed.result, samples=150)
         plane = RefinementSettings(surface_model="plane")
         flat, _ = GraspRefiner(ev, plane).tracking(seed.result, samples=150)

@@ -1,0 +1,60 @@
+"""Evaluations and time of the seed-grasp search (prints figures; not a test).
+
+    python benchmarks/bench_seed.py [--seeds 20] [--hands dlr_hit2 allegro_right]
+        [--objects parallelepiped duck] [--method approach]
+
+For each hand and object, the default configuration's seed search (approach and close, unless
+``--method random``) over the seeds: the evaluations it spent (median, max) and how many found a
+seed within ``--max-poses``. Target (issue 10): median <= 200 evaluations, none above 2,000.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from pinograsp.config import validate_run_config
+from pinograsp.seed import NoFeasibleGraspError, find_seed_grasp
+from pinograsp.setup import build_setup
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--hands", nargs="+", default=["dlr_hit2", "allegro_right"])
+    parser.add_argument("--objects", nargs="+", default=["parallelepiped", "duck"])
+    parser.add_argument("--method", default="approach", choices=["approach", "random"])
+    parser.add_argument("--max-poses", type=int, default=2000)
+    args = parser.parse_args()
+    for hand in args.hands:
+        for obj in args.objects:
+            config = validate_run_config({"hand": {"name": hand}, "object": {"name": obj}})
+            setup = build_setup(config)
+            spent, times, found = [], [], 0
+            for seed in range(args.seeds):
+                start = time.perf_counter()
+                try:
+                    s = find_seed_grasp(
+                        setup.evaluator,
+                        np.random.default_rng(seed),
+                        max_poses=args.max_poses,
+                        method=args.method,
+                    )
+                    spent.append(s.evaluations)
+                    found += 1
+                except NoFeasibleGraspError as exc:
+                    spent.append(exc.evaluations)
+                times.append(time.perf_counter() - start)
+            setup.evaluator.close()
+            print(
+                f"{hand:14s} {obj:15s} {args.method}: found {found}/{args.seeds}; evaluations "
+                f"median {np.median(spent):.0f}, max {max(spent)}; time median "
+                f"{np.median(times):.1f} s, max {max(times):.1f} s",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,85 @@
+"""The approach-and-close seed grasp: the closing motion read off the hand, fingertips that touch,
+and a feasible seed in a few hundred evaluations for the DLR/HIT II and the Allegro hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pinograsp.charts import make_chart
+from pinograsp.evaluation import GraspEvaluator
+from pinograsp.objectives import Objective
+from pinograsp.objects import load_object
+from pinograsp.seed import approach_and_close, approach_seed_grasp, closing_motion, find_seed_grasp
+
+
+@pytest.mark.parametrize("name", ["dlr_hit2", "allegro_right"])
+def test_closing_motion_curls_every_finger_and_holds_the_abductions(name, request):
+    hand = request.getfixturevalue("dlr" if name == "dlr_hit2" else "allegro_right")
+    m = closing_motion(hand)
+    open_tips, _ = hand.tip_jacobians(m.q_open[None])
+    closed_tips, _ = hand.tip_jacobians(m.q_closed[None])
+    # every fingertip ends nearer the palm than it starts: the hand closes
+    assert np.all(np.linalg.norm(closed_tips[0], axis=1) < np.linalg.norm(open_tips[0], axis=1))
+    moving = m.q_open != m.q_closed
+    for f in hand.fingers:
+        assert moving[f.q_indices].any()  # each finger has a closing joint
+    assert np.all((m.q_open >= hand.lower) & (m.q_open <= hand.upper))
+    assert np.all((m.q_closed >= hand.lower) & (m.q_closed <= hand.upper))
+    if name == "dlr_hit2":  # the first joint of each DLR finger is its abduction: it holds
+        for f in hand.fingers:
+            assert not moving[f.q_indices[0]] and moving[f.q_indices[1:]].all()
+    assert np.isclose(np.linalg.norm(m.axis_P), 1.0)
+
+
+@pytest.fixture(scope="module")
+def box_evaluator(dlr):
+    obj = load_object("parallelepiped")
+    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
+    yield ev
+    ev.close()
+
+
+def test_an_approach_puts_every_fingertip_on_the_surface(box_evaluator):
+    """Where an approach returns a candidate, its fingertip targets touch the object (the tip
+    sphere's centre at distance r), and the palm clears it."""
+    ev, obj = box_evaluator, box_evaluator.object
+    m = closing_motion(ev.hand)
+    rng = np.random.default_rng(0)
+    found = 0
+    for _ in range(60):
+        face = int(rng.integers(len(obj.faces)))
+        point = obj.vertices[obj.faces[face]].mean(axis=0)
+        x = approach_and_close(ev, m, point, obj.face_normals[face], float(rng.uniform(-3, 3)))
+        if x is None:
+            continue
+        found += 1
+        surface, positions, rotations = ev.decode(x)
+        centres = surface.points + ev.hand.fingertip_radius * surface.normals
+        gaps = obj.signed_distance(centres) - ev.hand.fingertip_radius
+        assert np.abs(gaps).max() < 2e-4  # the tip spheres rest on the surface
+    assert found >= 5
+
+
+def test_approach_seed_is_quick_and_deterministic(box_evaluator):
+    spent = []
+    for seed in range(3):
+        a = approach_seed_grasp(box_evaluator, np.random.default_rng(seed), max_poses=400)
+        assert a.result.feasible
+        spent.append(a.evaluations)
+    assert max(spent) <= 600  # (the random method: thousands; docs/evaluation.md)
+    b = approach_seed_grasp(box_evaluator, np.random.default_rng(2), max_poses=400)
+    np.testing.assert_array_equal(b.x, approach_seed_grasp(box_evaluator, np.random.default_rng(2), max_poses=400).x)
+    with pytest.raises(Exception, match="unknown seed grasp method 'lucky'"):
+        find_seed_grasp(box_evaluator, np.random.default_rng(0), method="lucky")
+
+
+def test_the_allegro_hand_gets_a_seed_grasp(allegro_right):
+    """The four-fingered Allegro hand (numeric IK, URDF collision boxes) through the evaluator and
+    the seed search (the random method found none in 15 minutes)."""
+    obj = load_object("parallelepiped")
+    with GraspEvaluator(allegro_right, obj, make_chart("direction", obj), Objective()) as ev:
+        seed = approach_seed_grasp(ev, np.random.default_rng(0), max_poses=400)
+        assert seed.result.feasible and seed.result.epsilon > 0
+        assert seed.evaluations < 2000
+        assert len(seed.result.contacts) == 4
