@@ -207,12 +207,17 @@ def find_seed_grasp(
             if best is None or quality > best[0]:
                 best = (quality, x)
             recent = None
+    raise _no_seed(evaluator, best, f"{max_poses} palm poses", evaluations)
+
+
+def _no_seed(evaluator: GraspEvaluator, best, tried: str, evaluations: int) -> NoFeasibleGraspError:
+    """The error of a seed search that found nothing, with what the best candidate violated."""
     detail = ""
     if best is not None:
         kinds = sorted({v.kind for v in evaluator.evaluate(best[1]).violations})
         detail = f"; the best candidate still violated: {', '.join(kinds)}"
-    raise NoFeasibleGraspError(
-        f"no feasible grasp of {obj.name} with {hand.name} after {max_poses} palm poses "
+    return NoFeasibleGraspError(
+        f"no feasible grasp of {evaluator.object.name} with {evaluator.hand.name} after {tried} "
         f"({evaluations} evaluations): the object may be too large or too small for the hand"
         f"{detail}",
         evaluations=evaluations,
@@ -412,13 +417,4 @@ def approach_seed_grasp(
     finally:
         if show:
             sys.stderr.write("\n")
-    detail = ""
-    if best is not None:
-        kinds = sorted({v.kind for v in evaluator.evaluate(best[1]).violations})
-        detail = f"; the best candidate still violated: {', '.join(kinds)}"
-    raise NoFeasibleGraspError(
-        f"no feasible grasp of {obj.name} with {hand.name} after {max_poses} palm poses, each "
-        f"approached and closed ({evaluations} evaluations): the object may be too large or too "
-        f"small for the hand{detail}",
-        evaluations=evaluations,
-    )
+    raise _no_seed(evaluator, best, f"{max_poses} palm poses, each approached and closed", evaluations)
