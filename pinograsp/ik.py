@@ -193,6 +193,7 @@ def numeric_finger_ik(
     damping: float = 1e-4,
     tolerance: float = 1e-6,
     polish_starts: int = 8,
+    polish_radius: float = 0.001,
 ) -> FingerIKResult:
     """Damped least-squares IK with joint limits, batched over targets.
 
@@ -214,6 +215,8 @@ def numeric_finger_ik(
             1 % of it).
         polish_starts: random starts of the bounded least-squares polish for targets that the
             batched iterations leave unsolved.
+        polish_radius: [m] only targets missed by at most this are polished (the others are
+            reported unreachable with their residual).
     """
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     n_targets, n = len(targets), len(lower)
@@ -262,9 +265,11 @@ def numeric_finger_ik(
         todo = todo[best_res[todo] > tolerance]
         if len(todo) == 0:
             break
-    # The few targets left (corners of the joint box, near-singular poses) get a bounded
-    # trust-region least-squares polish, which handles active bounds exactly.
-    for t in todo:
+    # The few targets left near reach (corners of the joint box, near-singular poses) get a
+    # bounded trust-region least-squares polish, which handles active bounds exactly; a target
+    # that every start missed by more than ``polish_radius`` is out of reach (the polish would
+    # cost tens of milliseconds a target for nothing).
+    for t in todo[best_res[todo] <= polish_radius]:
         for start in [best_q[t], *rng.uniform(lower, upper, size=(polish_starts, n))]:
             q_t, res_t = _bounded_least_squares(fk_jacobian, targets[t], lower, upper, start)
             if res_t < best_res[t]:
