@@ -303,6 +303,11 @@ class OutputConfig(ConfigSection):
     """What a run writes besides result.json and history.csv (``pinograsp.outputs``)."""
 
     figures: bool = Field(True, description="grasp_initial.png, grasp_final.png, convergence.png")
+    grasps: int = Field(
+        1, ge=1, description="the run's best distinct feasible grasps to keep (ranked, each "
+        "evaluated, planned and validated) in result.json's grasps and in grasps.json; 1: the "
+        "final grasp only"
+    )
     export: list[str] = Field(
         ["json"], description="grasp exports: json (grasps.json), glb / obj (the posed hand "
         "and object as grasp_final.glb / .obj)"

@@ -234,7 +234,9 @@ def run(
                 last_checkpoint[0] = now
 
         # the best distinct feasible grasps of the whole search, for the final validation
-        archive = DistinctArchive(ev.lower, ev.upper, config.validation.candidates)
+        archive = DistinctArchive(
+            ev.lower, ev.upper, max(config.validation.candidates, config.output.grasps)
+        )
 
         def objective(X: np.ndarray) -> np.ndarray:
             batch = ev.evaluate_batch(X)
@@ -258,13 +260,15 @@ def run(
             result = latest.result or _seed_only(seed, start)
             result.status = "interrupted"
         status, stage = result.status, None
-        final, validation, plan = seed.result, None, None
+        final, validation, plan, ranked = seed.result, None, None, None
         try:
             evaluated = ev.evaluate(result.x)
             if evaluated.quality >= seed.result.quality:  # always, with an elitist swarm
                 final = evaluated
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
+                if config.output.grasps > 1:
+                    ranked = ranked_grasps(setup, result, archive, config.output.grasps)
         except KeyboardInterrupt:  # during the final evaluation, plan or simulation
             status, stage = "interrupted", "validation"
         record = {
@@ -273,6 +277,7 @@ def run(
             **({"stage": stage} if stage else {}),
             "initial": grasp_record(setup, seed.result),
             "final": {**grasp_record(setup, final), "plan": plan},
+            **({"grasps": ranked} if ranked is not None else {}),
             "evaluations": result.evaluations,
             "optimizer_info": result.info,
             "seed_evaluations": seed.evaluations,
@@ -370,6 +375,42 @@ def validate_final(
     candidate, plan, outcome = chosen
     record = {**validation_record(outcome, plan, setup.hand), "candidates": tried}
     return candidate, record, plan_record(setup.hand, plan)
+
+
+def ranked_grasps(
+    setup: RunSetup, result: OptimizationResult, archive: DistinctArchive, k: int
+) -> list[dict]:
+    """The run's ``k`` best distinct feasible grasps (the best, then the archive's), ranked by
+    quality, each evaluated exactly, planned and (when validation is enabled) simulated: the
+    ``grasps`` entry of result.json (``output.grasps``)."""
+    from .validation import grasp_from_record, make_validator, plan_record
+
+    config, hand = setup.config, setup.hand
+    if config.validation.enabled:
+        validator, planner = make_validator(config, hand, setup.object), None
+    else:
+        from .sim.validator import planner_from_config
+
+        validator = None
+        planner = setup.evaluator.planner or planner_from_config(config, hand, setup.object)
+    out = []
+    for x in _distinct_candidates(setup.evaluator, result, archive, k):
+        grasp = setup.evaluator.evaluate(x)
+        if not grasp.feasible:
+            continue
+        entry = grasp_record(setup, grasp)
+        q, palm, points, normals = grasp_from_record(hand, entry)
+        if validator is not None:
+            plan, outcome = validator.validate(q, palm, points, normals)
+            entry["validation"] = {
+                "holds": outcome.holds,
+                "directions_held": outcome.directions_held,
+            }
+        else:
+            plan = planner.plan(q, palm, points, normals)
+        entry["plan"] = plan_record(hand, plan)
+        out.append(entry)
+    return sorted(out, key=lambda e: -e["quality"])
 
 
 def write_outputs(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> list:

@@ -121,6 +121,7 @@ class RunRecord(_Record):
     contact: dict[str, Any] | None = None
     initial: GraspRecord | None = None
     final: GraspRecord | None = None
+    grasps: list[GraspRecord] | None = None  # output.grasps > 1: the best distinct, ranked
     evaluations: int = 0
     seed_evaluations: int | None = None
     optimizer_info: dict[str, Any] | None = None

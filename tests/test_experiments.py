@@ -438,3 +438,27 @@ def test_ctrl_c_during_the_seed_search(tmp_path, monkeypatch, capsys):
     r = json.loads((out / "result.json").read_text())
     assert (r["status"], r["stage"]) == ("interrupted", "seed_grasp")
     assert (out / "config.yaml").is_file()
+
+
+def test_a_run_returns_its_k_best_distinct_grasps(tmp_path):
+    """output.grasps = 4: result.json's grasps are feasible, ranked, pairwise distinct (contacts
+    or palm apart), each with its plan; grasps.json lists them as rank1 ... rankk."""
+    out = tmp_path / "k"
+    code = run_set(CONFIGS / "default.yaml", out, "seed=0", "optimizer.max_evaluations=2000",
+                   "output.grasps=4", "output.figures=false", "validation.enabled=false")
+    assert code == 0
+    r = json.loads((out / "result.json").read_text())
+    grasps = r["grasps"]
+    assert 2 <= len(grasps) <= 4
+    qualities = [g["quality"] for g in grasps]
+    assert qualities == sorted(qualities, reverse=True) and all(g["feasible"] for g in grasps)
+    assert qualities[0] == pytest.approx(r["final"]["quality"], abs=1e-12)
+    assert all(g["plan"]["status"] for g in grasps)
+    for a in range(len(grasps)):
+        for b in range(a + 1, len(grasps)):
+            pa = np.array([c["point"] for c in grasps[a]["contacts"]])
+            pb = np.array([c["point"] for c in grasps[b]["contacts"]])
+            palm = np.subtract(grasps[a]["palm_pose"]["position"], grasps[b]["palm_pose"]["position"])
+            assert max(np.abs(pa - pb).max(), np.abs(palm).max()) > 1e-3
+    labels = [g["label"] for g in json.loads((out / "grasps.json").read_text())["grasps"]]
+    assert labels == ["final", "initial"] + [f"rank{k}" for k in range(1, len(grasps) + 1)]

@@ -1,6 +1,7 @@
 """Grasp export for other tools: the grasps as JSON, and as posed hand + object meshes.
 
-``grasps.json`` (writer ``json``) lists each grasp of the run (``final`` first, then ``initial``)
+``grasps.json`` (writer ``json``) lists each grasp of the run (``final`` first, then ``initial``,
+then with ``output.grasps`` k > 1 the run's k best distinct grasps as ``rank1`` ... ``rankk``)
 with what a controller or a dataset needs and nothing pinograsp-specific: joint positions by URDF
 joint name (mimic joints included) [rad or m], the palm pose in the object frame (position [m],
 quaternion xyzw, and the 4 x 4 matrix), the contacts (finger, point [m], outward normal) and, where
@@ -54,6 +55,11 @@ def grasp_export(hand, record: RunRecord) -> dict:
         for label, g in (("final", record.final), ("initial", record.initial))
         if g is not None
     ]
+    for rank, g in enumerate(record.grasps or [], start=1):  # output.grasps > 1
+        entry = grasp_entry(hand, f"rank{rank}", g)
+        if getattr(g, "validation", None) is not None:
+            entry["validation"] = g.validation
+        grasps.append(entry)
     return {
         "export_version": EXPORT_VERSION,
         "hand": record.hand,
