@@ -125,3 +125,14 @@ def test_numeric_and_closed_form_agree(dlr):
 def test_closed_form_needs_a_dlr_chain(allegro_right):
     with pytest.raises(HandModelError, match="no closed-form IK"):
         allegro_right.finger_ik("index", np.zeros(3), method="dlr_analytic")
+
+
+def test_numeric_ik_reaches_every_reachable_allegro_target(allegro_right):
+    """Fingertips of 300 random configurations (reachable by construction): the numeric IK
+    reaches every one, with the polish kept for targets missed by at most 1 mm."""
+    rng = np.random.default_rng(0)
+    tips, _ = allegro_right.tip_jacobians(allegro_right.random_configuration(rng, 300))
+    for i in range(len(allegro_right.fingers)):
+        result = allegro_right.finger_ik(i, tips[:, i])
+        assert result.reachable.all(), f"finger {i}: {int((~result.reachable).sum())} missed"
+        assert result.residual.max() <= 1e-6
