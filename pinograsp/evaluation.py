@@ -424,16 +424,15 @@ class GraspEvaluator:
                 squeeze_ok[k] = shortfall[k] <= 1e-6
         t5 = time.perf_counter()
         feasible = kin_ok & fc & squeeze_ok
-        extra = {}
-        for name in self.objective.extra_terms:  # terms beyond epsilon and 1 / n_c
-            term, values = get_term(name), np.zeros(n)
-            for k, W in zip(idx, wrench_sets, strict=True):
-                values[k] = term.value(
-                    GraspMeasures(
-                        p[k], nrm[k], W, eps[k], nc[k], self.contact_model, self.torque_scale
-                    )
-                )
-            extra[name] = values
+        names = self.objective.extra_terms  # terms beyond epsilon and 1 / n_c
+        extra = {name: np.zeros(n) for name in names}
+        for k, W in zip(idx, wrench_sets, strict=True) if names else ():
+            # one measures object a grasp, so terms that share a hull compute it once
+            measures = GraspMeasures(
+                p[k], nrm[k], W, eps[k], nc[k], self.contact_model, self.torque_scale
+            )
+            for name in names:
+                extra[name][k] = get_term(name).value(measures)
         t6 = time.perf_counter()
         objective = np.where(kin_ok, self.objective(eps, nc, extra), np.nan)
         # a force-closure grasp without a squeeze ranks above one that is not force closure:
