@@ -41,6 +41,33 @@ def raise_if_requested() -> None:
 
 
 @contextmanager
+def signals_as_requests():
+    """SIGINT and SIGTERM are only recorded inside the block (:func:`requested`), never raised.
+
+    For code that waits on other threads or processes (a pool of workers): an exception raised
+    inside the waiting machinery can leave its locks or pipes half-used, so the waiter polls
+    :func:`requested` instead. Outside the main thread the block runs unchanged.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    clear()
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in previous:
+        signal.signal(s, _record)
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+        clear()
+
+
+def _record(signum, frame) -> None:
+    _requested.set()
+
+
+@contextmanager
 def signals_as_interrupts():
     """SIGINT and SIGTERM raise ``KeyboardInterrupt`` (and are remembered) inside the block.
 

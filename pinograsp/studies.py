@@ -165,7 +165,7 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
     and not retried); its row. A stored run of another configuration is rerun, saying so; a run
     record that cannot be read is redone, saying so."""
     from .experiments import run
-    from .interrupts import signals_as_interrupts
+    from .interrupts import requested, signals_as_interrupts
     from .record import RunRecordError
     from .seed import NoFeasibleGraspError
 
@@ -191,7 +191,13 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
     start = time.perf_counter()
     try:
         with signals_as_interrupts():  # a worker's SIGTERM ends its run as Ctrl-C does
-            outcome = run(config, out, Path(base_dir), overwrite=True)
+            try:
+                if _worker_stopping is not None and _worker_stopping.is_set():
+                    raise KeyboardInterrupt("the study is being interrupted: run not started")
+                outcome = run(config, out, Path(base_dir), overwrite=True)
+            finally:
+                if _worker_stopping is not None and requested():
+                    _worker_stopping.set()
     except NoFeasibleGraspError:  # run() has recorded it, with the seed search's evaluations
         return _row(read_run_record(result_path))
     except PinograspError as exc:  # before run() had a record to write (a mesh, a hand)
@@ -330,44 +336,77 @@ def _dead_worker_row(job: tuple) -> dict:
     }
 
 
+_POLL_S = 0.2  # how often the study's process looks for Ctrl-C while its workers run
+
+
 def _pool_pass(jobs: list, indices: list[int], workers: int, rows: list) -> list[int]:
     """Run ``indices`` of ``jobs`` in a fresh pool, filling ``rows``; the indices whose future
-    the pool's breaking took along (a dead worker breaks the whole pool)."""
+    the pool's breaking took along (a dead worker breaks the whole pool).
+
+    Ctrl-C and SIGTERM are recorded, not raised, while the pool runs (an exception inside the
+    executor's waiting could leave its pipes half-written and its shutdown hanging): the loop
+    polls for them, then cancels the queued runs, signals the running ones (they record
+    ``interrupted``), waits for them and raises :class:`StudyInterrupted`.
+    """
     import os
     import signal
-    from concurrent.futures import as_completed
+    from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
+    from .interrupts import requested, signals_as_requests
+
     broken = []
-    pool = ProcessPoolExecutor(max_workers=workers)
-    futures = {pool.submit(_run_one, *jobs[i]): i for i in indices}
-    try:
-        for future in as_completed(futures):
-            i = futures[future]
-            try:
-                rows[i] = future.result()
-            except BrokenProcessPool:
-                broken.append(i)
-            except Exception as exc:  # a bug in a worker: a failed row, the study goes on
-                rows[i] = {**_dead_worker_row(jobs[i]), "error": f"{type(exc).__name__}: {exc}"}
-    except KeyboardInterrupt:
-        for future in futures:
-            future.cancel()  # the queued ones
-        # the running ones: interrupted, they record what they have (pool._processes is the
-        # executor's own table of its worker processes)
-        for process in list((getattr(pool, "_processes", None) or {}).values()):
-            try:
-                os.kill(process.pid, signal.SIGINT)
-            except (ProcessLookupError, OSError):
-                pass
-        pool.shutdown(wait=True, cancel_futures=True)
-        for future, i in futures.items():
-            if future.done() and not future.cancelled() and future.exception() is None:
-                rows[i] = future.result()
-        raise StudyInterrupted(rows) from None
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-    return broken
+    with signals_as_requests():
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_local_worker)
+        try:
+            futures = {pool.submit(_run_one, *jobs[i]): i for i in indices}
+            pending = set(futures)
+            while pending and not requested():
+                done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
+                for future in done:
+                    i = futures[future]
+                    try:
+                        rows[i] = future.result()
+                    except BrokenProcessPool:
+                        broken.append(i)
+                    except Exception as exc:  # a bug in a worker: a failed row, the study goes on
+                        rows[i] = {
+                            **_dead_worker_row(jobs[i]), "error": f"{type(exc).__name__}: {exc}"
+                        }
+            if not requested():
+                return broken
+            for future in futures:
+                future.cancel()  # the queued ones
+            # the running ones: interrupted, they record what they have (pool._processes is
+            # the executor's own table of its worker processes)
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                try:
+                    os.kill(process.pid, signal.SIGINT)
+                except (ProcessLookupError, OSError):
+                    pass
+            pool.shutdown(wait=True, cancel_futures=True)
+            for future, i in futures.items():
+                if future.done() and not future.cancelled() and future.exception() is None:
+                    rows[i] = future.result()
+            raise StudyInterrupted(rows)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+_worker_stopping = None  # in a local pool's worker: set once the study is being interrupted
+
+
+def _init_local_worker() -> None:
+    """A local pool's worker records SIGINT and SIGTERM outside a run instead of raising them (an
+    exception while it sends a result back would corrupt the pool's pipe); a run it starts after
+    one is refused, and a run interrupted stops the worker's later runs too."""
+    import signal
+    import threading
+
+    global _worker_stopping
+    _worker_stopping = threading.Event()
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, lambda signum, frame: _worker_stopping.set())
 
 
 def _run_local(study: StudyConfig, jobs: list) -> list:

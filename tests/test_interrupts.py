@@ -51,3 +51,14 @@ def test_the_request_ends_with_the_block():
         assert interrupts.requested()
     assert not interrupts.requested()
     interrupts.raise_if_requested()  # nothing to raise
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_signals_as_requests_record_without_raising(signum):
+    with interrupts.signals_as_requests():
+        os.kill(os.getpid(), signum)
+        for _ in range(10_000):  # the handler runs between bytecodes: nothing raised
+            pass
+        assert interrupts.requested()
+    assert not interrupts.requested()  # the request belonged to the block
+    assert signal.getsignal(signum) is not interrupts._record  # restored

@@ -262,6 +262,41 @@ def test_ctrl_c_on_a_study_writes_what_finished_and_exits_130(tmp_path, monkeypa
     assert len(started) < 4
 
 
+def _signal_self_then_report() -> str:
+    import os
+    import signal
+
+    import pinograsp.studies as studies
+
+    try:
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while no run goes on (sending a result)
+        for _ in range(10_000):
+            pass
+    except KeyboardInterrupt:
+        return "raised"
+    return "recorded" if studies._worker_stopping.is_set() else "lost"
+
+
+def test_a_local_worker_records_a_signal_between_runs_and_starts_no_more(tmp_path):
+    """Outside a run a pool worker must not raise (an exception while it writes a result to the
+    pool's pipe leaves it half-written, and the study's shutdown then waits forever): it records
+    the signal, and a run it is handed afterwards is refused without writing anything."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    import pinograsp.studies as studies
+    from pinograsp.studies import expand_runs, load_study_config
+
+    study, base_dir = load_study_config(write_study(tmp_path))
+    name, config, _ = expand_runs(study, base_dir)[0]
+    out = tmp_path / "runs" / name
+    with ProcessPoolExecutor(1, initializer=studies._init_local_worker) as pool:
+        assert pool.submit(_signal_self_then_report).result() == "recorded"
+        future = pool.submit(studies._run_one, config.model_dump(), str(out), str(tmp_path))
+        with pytest.raises(KeyboardInterrupt, match="run not started"):
+            future.result()
+    assert not out.exists()
+
+
 def test_study_errors_name_the_key_without_pydantic_dumps(tmp_path, capsys):
     path = write_study(tmp_path, seeds="many")
     assert main(["study", str(path), "--out", str(tmp_path / "o")]) == 2
