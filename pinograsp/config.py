@@ -126,6 +126,10 @@ class ObjectiveConfig(ConfigSection):
         None, description="term name -> weight (implies kind: terms); terms: "
         "epsilon, epsilon_linf, inverse_condition, isotropy, volume"
     )
+    epsilon_solver: Literal["expanding_polytope", "qhull"] = Field(
+        "expanding_polytope",
+        description="epsilon from the nearest facet only (certified exact) or qhull's full hull",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -329,7 +333,7 @@ class OutputConfig(ConfigSection):
 class RunConfig(ConfigSection):
     name: str = "run"
     seed: int = Field(0, ge=0, description="the random generator's seed")
-    threads: int = Field(2, ge=1, description="threads for the wrench hulls")
+    threads: int = Field(2, ge=1, description="threads for epsilon (its batch or the hulls)")
     hand: HandConfig = HandConfig(name="dlr_hit2")
     object: ObjectConfig = ObjectConfig(name="parallelepiped")
     chart: ChartConfig = ChartConfig()

@@ -32,15 +32,19 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
+from . import closest_facet
 from .charts import Chart
 from .contact import Contact
 from .contact_models import ContactModel, PointContact
-from .errors import PinograspError
+from .errors import PinograspError, UnknownNameError
 from .hands import Hand
 from .objectives import GraspMeasures, Objective, get_term
 from .objects import GraspObject
 from .quality import FORCE_CLOSURE_RTOL, clears_force_closure, epsilon_of_wrenches
 from .spatial import PalmPose
+
+#: how epsilon is computed (``docs/quality.md``)
+EPSILON_SOLVERS = ("expanding_polytope", "qhull")
 
 #: violation kinds that are flags (size 1.0), not distances
 _FLAGS = ("force_closure", "squeeze")
@@ -233,7 +237,10 @@ class GraspEvaluator:
         tolerances: feasibility tolerances.
         palm_range: [m] half-size of the box of palm positions around the COM (default: the
             object's max radius plus the hand's reach).
-        threads: worker threads for the wrench hulls (qhull releases the GIL).
+        threads: threads for epsilon (the expanding polytope's batch, or qhull's hulls).
+        epsilon_solver: ``"expanding_polytope"`` (:mod:`pinograsp.closest_facet`: the nearest
+            facet only, certified exact) or ``"qhull"`` (the full joggled hull, the reference;
+            they agree to the joggle's ~5e-10).
         planner: a :class:`~pinograsp.plan.GraspPlanner`: a grasp is then feasible only if a
             balancing squeeze exists (violation ``squeeze``); ``None``: not checked.
     """
@@ -250,6 +257,7 @@ class GraspEvaluator:
         palm_range: float | None = None,
         threads: int = 2,
         planner=None,
+        epsilon_solver: str = "expanding_polytope",
     ):
         if chart.object is not obj:
             raise PinograspError("the chart was built for another object")
@@ -275,7 +283,15 @@ class GraspEvaluator:
         self._data = hand.model.createData()
         self._eye = coal.Transform3s()
         self._dreq, self._dres = coal.DistanceRequest(), coal.DistanceResult()
-        self._pool = ThreadPoolExecutor(max_workers=threads) if threads > 1 else None
+        if epsilon_solver not in EPSILON_SOLVERS:
+            raise UnknownNameError("epsilon solver", epsilon_solver, EPSILON_SOLVERS)
+        self.epsilon_solver = epsilon_solver
+        self.threads = threads
+        self._pool = (
+            ThreadPoolExecutor(max_workers=threads)
+            if threads > 1 and epsilon_solver == "qhull"
+            else None
+        )
         #: cumulative seconds per stage (chart, ik, coal_fk, checks_other, hull) and evaluations
         self.timings: dict[str, float] = {}
         shapes = hand.collision_shapes
@@ -403,7 +419,11 @@ class GraspEvaluator:
         wrench_sets = [
             self.contact_model.wrenches(p[k], nrm[k], self.torque_scale) for k in idx
         ]
-        if self._pool is not None and len(wrench_sets) > 1:
+        if not wrench_sets:
+            pass
+        elif self.epsilon_solver == "expanding_polytope":
+            eps[idx] = closest_facet.epsilons(np.array(wrench_sets), self.threads)
+        elif self._pool is not None and len(wrench_sets) > 1:
             eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))
         else:
             eps[idx] = [epsilon_of_wrenches(W) for W in wrench_sets]

@@ -103,5 +103,6 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
         palm_range=config.optimizer.palm_range,
         threads=config.threads,
         planner=planner,
+        epsilon_solver=config.objective.epsilon_solver,
     )
     return RunSetup(config, hand, obj, chart, evaluator)

@@ -122,3 +122,24 @@ def test_no_grasp_for_an_object_too_large(tmp_path, dlr):
             match="no feasible grasp of crate with dlr_hit2 after 5 palm poses.* too large or too small",
         ):
             find_seed_grasp(ev, np.random.default_rng(0), max_poses=5)
+
+
+def test_the_epsilon_solvers_give_the_same_evaluations(box_setup, dlr):
+    """The expanding polytope (default) against qhull's full hull on candidates around a seed
+    grasp (feasible, not force closure, colliding, unreachable): the same verdicts, epsilon and
+    quality to the joggle's 1e-9, n_c identical."""
+    ev, seed = box_setup
+    assert ev.epsilon_solver == "expanding_polytope"
+    reference = GraspEvaluator(
+        dlr, ev.object, ev.chart, Objective("weighted"), epsilon_solver="qhull"
+    )
+    rng = np.random.default_rng(0)
+    span = ev.upper - ev.lower
+    X = np.clip(seed.x + rng.normal(size=(600, ev.n_variables)) * 0.002 * span, ev.lower, ev.upper)
+    a, b = ev.evaluate_batch(X), reference.evaluate_batch(X)
+    reference.close()
+    assert 50 < a.feasible.sum() < 550  # both kinds are in the sample
+    np.testing.assert_array_equal(a.feasible, b.feasible)
+    np.testing.assert_array_equal(a.condition_number, b.condition_number)
+    np.testing.assert_allclose(a.epsilon, b.epsilon, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.quality, b.quality, rtol=0, atol=1e-8)
