@@ -1,82 +1,99 @@
-"""A full 10,000-evaluation run of configs/paper_parallelepiped.yaml: wall time and its split.
+"""The README's main run, timed against a machine-independent yardstick (prints figures; not a test).
 
-    python benchmarks/bench_run.py [--evaluations 10000]
+    python benchmarks/bench_run.py [--evaluations 10000] [--config configs/paper_parallelepiped.yaml]
 
-Target (issue 4): <= 20 s on a 2-core machine for the swarm, and under 60 s in any case. The
-baseline in the same run is the same swarm with the wrench hulls computed in one thread.
+In one process: (1) the time of 1,000 scipy hulls (``ConvexHull(W, "QJ")``) of the 40 primitive
+wrenches of random five-contact grasps of the parallelepiped; (2) the run of the configuration
+(``pinograsp.experiments.run``, validation and figures off), whose ``wall_time_s`` in result.json is
+setup + seed grasp + the evaluations; (3) the same run with ``objective.epsilon_solver=qhull`` (the
+full-hull baseline). The run's cost reads as the ratio run / (1,000 hulls), which does not depend on
+the machine's speed; issue 10's target is <= 1.1.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-
-from pinograsp.config import load_run_config
-from pinograsp.optimizers import PSOSettings, run_pso
-from pinograsp.seed import find_seed_grasp
-from pinograsp.setup import build_setup
+from scipy.spatial import ConvexHull
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from pinograsp.charts import make_chart  # noqa: E402
+from pinograsp.config import load_run_config  # noqa: E402
+from pinograsp.contact import primitive_wrenches  # noqa: E402
+from pinograsp.experiments import run  # noqa: E402
+from pinograsp.objects import load_object  # noqa: E402
 
 
-def one_run(threads: int, evaluations: int) -> dict:
+def yardstick(count: int = 1000) -> float:
+    """[s] ``count`` QJ hulls of the 40 wrenches of random five-contact grasps of the box."""
+    box = load_object("parallelepiped")
+    chart = make_chart("direction", box)
+    rng = np.random.default_rng(0)
+    sets = []
+    for _ in range(count):
+        s = chart.map(chart.sample(rng, 5))
+        sets.append(primitive_wrenches(s.points, s.normals, 0.4, 8, box.torque_scale))
+    t = time.perf_counter()
+    for W in sets:
+        ConvexHull(W, qhull_options="QJ")
+    return time.perf_counter() - t
+
+
+def one_run(config_path: Path, evaluations: int, overrides: list[str]) -> dict:
     config, base = load_run_config(
-        ROOT / "configs" / "paper_parallelepiped.yaml",
-        [f"threads={threads}", f"optimizer.max_evaluations={evaluations}"],
+        config_path,
+        [
+            f"optimizer.max_evaluations={evaluations}",
+            "validation.enabled=false",
+            "output.figures=false",
+            *overrides,
+        ],
     )
-    setup = build_setup(config, base)
-    ev = setup.evaluator
-    rng = np.random.default_rng(config.seed)
-    t0 = time.perf_counter()
-    seed = find_seed_grasp(ev, rng)
-    t_seed = time.perf_counter() - t0
-    ev.timings.clear()
-    t1 = time.perf_counter()
-    result = run_pso(
-        lambda X: ev.evaluate_batch(X).quality,
-        ev.lower,
-        ev.upper,
-        PSOSettings(max_evaluations=evaluations),
-        rng,
-        seeds=seed.x[None],
-        progress_label="",
+    with tempfile.TemporaryDirectory() as tmp:
+        return run(config, Path(tmp) / "run", base).record
+
+
+def describe(label: str, record, hulls: float) -> None:
+    t = record.timings or {}
+    ev = t.get("evaluator", {})
+    print(
+        f"  {label}: wall_time_s {record.wall_time_s:.2f} s = ratio {record.wall_time_s / hulls:.2f}"
+        f"; Q {record.initial.quality:.6g} -> {record.final.quality:.6g}"
     )
-    t_pso = time.perf_counter() - t1
-    ev.close()
-    return {
-        "seed": t_seed,
-        "seed_evals": seed.evaluations,
-        "pso": t_pso,
-        "split": dict(ev.timings),
-        "quality": (seed.result.quality, result.quality),
-    }
+    print(
+        f"    setup {t.get('setup', 0):.2f} s, seed grasp {t.get('seed_grasp', 0):.2f} s "
+        f"({record.seed_evaluations} evaluations), search {t.get('search', 0):.2f} s "
+        f"({record.evaluations} evaluations), final {t.get('final', 0):.2f} s"
+    )
+    steps = ", ".join(
+        f"{k} {v:.2f} s" for k, v in ev.items() if k != "evaluations"
+    )
+    print(f"    evaluator ({ev.get('evaluations', 0):.0f} evaluations): {steps}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--evaluations", type=int, default=10_000)
-    n = parser.parse_args().evaluations
-    ours, base = one_run(2, n), one_run(1, n)
-    s = ours["split"]
-    rest = ours["pso"] - sum(v for k, v in s.items() if k != "evaluations")
-    print(f"paper_parallelepiped, {n} PSO evaluations (seed 0)")
-    print(f"  seed grasp search: {ours['seed']:.1f} s ({ours['seed_evals']} evaluations)")
+    parser.add_argument("--config", type=Path, default=ROOT / "configs" / "paper_parallelepiped.yaml")
+    args = parser.parse_args()
+    one_run(args.config, 84, [])  # compiled kernels loaded, caches warm
+    hulls = yardstick()
+    ours = one_run(args.config, args.evaluations, [])
+    base = one_run(args.config, args.evaluations, ["objective.epsilon_solver=qhull"])
+    print(f"{args.config.name}, {args.evaluations} evaluations (seed {ours.seed})")
+    print(f"  yardstick: 1000 scipy QJ hulls of 40 wrenches: {hulls:.2f} s")
+    describe("pinograsp", ours, hulls)
+    describe("baseline (epsilon from qhull's full hull)", base, hulls)
     print(
-        f"  swarm: {ours['pso']:.1f} s (target <= 20 s; must stay < 60 s); Q {ours['quality'][0]:.4g} -> {ours['quality'][1]:.4g}"
-    )
-    print(
-        f"    chart {s['chart']:.2f} s, IK {s['ik']:.2f} s, FK + coal checks {s['coal_fk']:.2f} s, "
-        f"wrench hulls {s['hull']:.2f} s, other checks {s['checks_other']:.2f} s, PSO loop and rest {rest:.2f} s"
-    )
-    print(
-        f"  baseline (hulls in one thread): swarm {base['pso']:.1f} s, hulls {base['split']['hull']:.2f} s"
-    )
-    print(f"  ratio baseline / pinograsp (swarm): {base['pso'] / ours['pso']:.2f}")
-    print(
-        f"  total with the seed search: {ours['seed'] + ours['pso']:.1f} s (paper: 47.6 s in MATLAB)"
+        f"  ratio baseline / pinograsp: {base.wall_time_s / ours.wall_time_s:.2f}; "
+        f"target run / yardstick <= 1.1 (paper: 47.6 s in MATLAB)"
     )
 
 

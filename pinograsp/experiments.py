@@ -161,6 +161,7 @@ def run(
     start = time.perf_counter()
     setup = build_setup(config, base_dir)
     ev = setup.evaluator
+    stage_start = {"setup": start, "seed_grasp": time.perf_counter()}
     rng = np.random.default_rng(config.seed)
     base_record = {
         "name": config.name,
@@ -223,6 +224,7 @@ def run(
             record = write_run_record(out_dir / "result.json", record)
             raise
 
+        stage_start["search"] = time.perf_counter()
         last_checkpoint = [0.0]
         latest = _Latest()
 
@@ -260,6 +262,7 @@ def run(
             result = latest.result or _seed_only(seed, start)
             result.status = "interrupted"
         status, stage = result.status, None
+        stage_start["final"] = time.perf_counter()
         final, validation, plan, ranked = seed.result, None, None, None
         try:
             evaluated = ev.evaluate(result.x)
@@ -283,6 +286,7 @@ def run(
             "seed_evaluations": seed.evaluations,
             "optimizer_wall_time_s": result.wall_time_s,
             "wall_time_s": time.perf_counter() - start,
+            "timings": _stage_timings(stage_start, ev.timings),
         }
         if validation is not None:
             from .validation import validation_summary
@@ -300,6 +304,15 @@ def run(
         return RunOutcome(status, out_dir, record)
     finally:
         ev.close()
+
+
+def _stage_timings(stage_start: dict[str, float], evaluator_timings: dict) -> dict:
+    """[s] each stage (setup, seed_grasp, search, final: the final evaluation, plan and
+    validation) and, under ``evaluator``, the evaluator's cumulative split by step."""
+    names = list(stage_start)
+    ends = [stage_start[n] for n in names[1:]] + [time.perf_counter()]
+    stages = {n: ends[i] - stage_start[n] for i, n in enumerate(names)}
+    return {**stages, "evaluator": {k: float(v) for k, v in evaluator_timings.items()}}
 
 
 def _seed_only(seed, start: float) -> OptimizationResult:

@@ -127,6 +127,7 @@ class RunRecord(_Record):
     optimizer_info: dict[str, Any] | None = None
     optimizer_wall_time_s: float | None = None
     wall_time_s: float = 0.0
+    timings: dict[str, Any] | None = None  # [s] by stage and evaluator step (docs/results.md)
     validation: dict[str, Any] | None = None
     versions: dict[str, str] | None = None
 
