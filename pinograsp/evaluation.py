@@ -156,8 +156,8 @@ def _bounding_radius(geometry: coal.CollisionGeometry) -> float:
         return float(geometry.halfLength + geometry.radius)
     if isinstance(geometry, coal.Box):
         return float(np.linalg.norm(geometry.halfSide))
-    geometry.computeLocalAABB()
-    return float(geometry.aabb_radius)
+    geometry.computeLocalAABB()  # a radius about the shape's own origin, not its AABB's centre
+    return float(geometry.aabb_radius + np.linalg.norm(geometry.aabb_center))
 
 
 _BOX_SAMPLES = np.stack(np.meshgrid(*[np.linspace(-1.0, 1.0, 3)] * 3, indexing="ij"), -1).reshape(
@@ -569,7 +569,11 @@ class GraspEvaluator:
                 kind = "penetration" if closest[j] < radius[j] else "clearance"
                 size = float(threshold[j] - closest[j])
                 violations.append(Violation(kind, shapes[caps[j]].name, size))
-        for k in self._other_link_shapes:
+        others = self._other_link_shapes
+        if others:  # broad phase: shapes that a convex-hull plane keeps far enough need no query
+            bound = obj.distance_lower_bound(poses[others, :3, 3]) - self._shape_radius[others]
+            others = [k for k, b in zip(others, bound, strict=True) if b < self._required_gap[k]]
+        for k in others:
             sh = shapes[k]
             gap = _shape_gap(obj, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
             required = self._required_gap[k]

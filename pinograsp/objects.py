@@ -173,6 +173,32 @@ class GraspObject:
         )
         return acc / np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-300)
 
+    @cached_property
+    def hull_planes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Facet planes of the object's convex hull: unit normals (m, 3) and offsets (m,), with
+        ``normals @ x <= offsets`` inside (scipy's qhull on the vertices)."""
+        from scipy.spatial import ConvexHull
+
+        eq = ConvexHull(self.vertices).equations
+        return np.ascontiguousarray(eq[:, :3]), -eq[:, 3]
+
+    def distance_lower_bound(self, points: np.ndarray) -> np.ndarray:
+        """(N,) [m] a lower bound on the signed distance of points (N, 3), from the convex hull's
+        facet planes: max_f (n_f . x - b_f). Where it is positive the point is outside and at least
+        that far from the surface (every point of the hull, so of the object, lies behind each
+        plane); elsewhere it says nothing and is not positive."""
+        normals, offsets = self.hull_planes
+        return np.max(np.asarray(points, float) @ normals.T - offsets, axis=-1)
+
+    def segments_distance_lower_bound(self, p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+        """(K,) [m] a lower bound on the signed distance along each segment p0 -> p1 (K, 3): the
+        best single hull plane's, max_f min(n_f . p0 - b_f, n_f . p1 - b_f) (a plane's distance
+        is linear along a segment, so its least value is at an end)."""
+        normals, offsets = self.hull_planes
+        a = np.asarray(p0, float) @ normals.T - offsets
+        b = np.asarray(p1, float) @ normals.T - offsets
+        return np.max(np.minimum(a, b), axis=-1)
+
     # ------------------------------------------------------------------ queries
     def closest_points(self, points: np.ndarray) -> tuple[SurfacePoints, np.ndarray]:
         """Closest surface points of query points.
@@ -279,8 +305,13 @@ class GraspObject:
             raise InvalidInputError("segments_min_signed_distance needs thresholds >= 0")
         length = np.linalg.norm(p1 - p0, axis=1)
         best = np.full(k, np.inf)
-        seg = np.arange(k)
-        lo, hi = np.zeros(k), np.ones(k)
+        # broad phase: a segment that a convex-hull plane keeps ``threshold`` away is certified
+        # without a query (its bound is returned, at or above the threshold)
+        bound = self.segments_distance_lower_bound(p0, p1)
+        far = bound >= thr
+        best[far] = bound[far]
+        seg = np.flatnonzero(~far)
+        lo, hi = np.zeros(len(seg)), np.ones(len(seg))
         signed = True
         while len(seg):
             mid = (lo + hi) / 2

@@ -38,8 +38,8 @@ def test_seed_grasp_is_feasible_and_geometrically_right(box_setup, dlr):
         tips, points + dlr.fingertip_radius * normals, 1e-9, "fingertips where FK puts them"
     )
     eps = ferrari_canny(points, normals, 0.4, 8, ev.object.max_radius)
-    assert r.epsilon == pytest.approx(eps, abs=1e-12)
-    assert r.quality == pytest.approx(eps + 0.1 / r.condition_number, rel=1e-12)
+    assert r.epsilon == pytest.approx(eps, abs=1e-9)  # qhull's joggle: ~1e-10
+    assert r.quality == pytest.approx(r.epsilon + 0.1 / r.condition_number, rel=1e-12)
 
 
 def test_batch_equals_single_and_stop_early_keeps_feasibility(box_setup):
@@ -143,3 +143,21 @@ def test_the_epsilon_solvers_give_the_same_evaluations(box_setup, dlr):
     np.testing.assert_array_equal(a.condition_number, b.condition_number)
     np.testing.assert_allclose(a.epsilon, b.epsilon, rtol=0, atol=1e-9)
     np.testing.assert_allclose(a.quality, b.quality, rtol=0, atol=1e-8)
+
+
+def test_a_mesh_shape_bounding_radius_is_about_its_own_origin():
+    """The broad phases place a shape's bounding sphere at its frame's origin: for a mesh whose
+    vertices lie away from that origin the radius must reach the farthest vertex."""
+    import coal
+
+    from pinograsp.evaluation import _bounding_radius
+
+    vertices = np.array(
+        [[0.1, 0, 0], [0.12, 0, 0], [0.1, 0.02, 0], [0.1, 0, 0.02]], dtype=float
+    )  # a small tetrahedron 10 cm from the origin
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(2, 4)
+    mesh.addTriangle(vertices[0], vertices[1], vertices[2])
+    mesh.addTriangle(vertices[0], vertices[1], vertices[3])
+    mesh.endModel()
+    assert _bounding_radius(mesh) >= np.linalg.norm(vertices, axis=1).max() - 1e-12

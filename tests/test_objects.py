@@ -267,3 +267,42 @@ def _damaged_meshes_load_or_fail_clearly(tmp_path, count: int) -> None:
 def test_damaged_meshes_fuzz_1000(tmp_path):
     """1,000 randomly damaged meshes: each loads and passes every check, or fails clearly."""
     _damaged_meshes_load_or_fail_clearly(tmp_path, 1000)
+
+
+@pytest.mark.parametrize("name", ["parallelepiped", "duck"])
+def test_the_hull_planes_bound_the_signed_distance_from_below(name):
+    obj = load_object(name)
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1.5, 1.5, size=(3000, 3)) * obj.max_radius
+    lower, exact = obj.distance_lower_bound(x), obj.signed_distance(x)
+    assert (lower <= exact + 1e-12).all()
+    assert (exact[lower > 0] > 0).all() and (lower > 0).mean() > 0.3
+    if name == "parallelepiped":  # convex: beside a face the bound is the distance itself
+        face = x[np.abs(x[:, 1:]).max(axis=1) < 0.5 * obj.mesh.bounds[1, 1:].min()]
+        face = face[face[:, 0] > obj.mesh.bounds[1, 0]]
+        assert len(face) > 10
+        np.testing.assert_allclose(obj.distance_lower_bound(face), obj.signed_distance(face))
+
+
+def test_segment_distances_decide_as_dense_sampling_does():
+    """segments_min_signed_distance (the hull planes' broad phase, then branch and bound): every
+    segment it certifies stays at least the threshold away (less the resolution, 0.25 mm, where
+    the branch and bound decides; exactly where the broad phase does), and every segment that
+    dense sampling finds closer than the threshold by more than the resolution is flagged."""
+    duck = load_object("duck")
+    rng = np.random.default_rng(2)
+    centre = rng.uniform(-1.3, 1.3, size=(400, 3)) * duck.max_radius
+    direction = rng.normal(size=(400, 3))
+    direction *= rng.uniform(0.005, 0.03, size=(400, 1)) / np.linalg.norm(direction, axis=1)[:, None]
+    p0, p1 = centre - direction, centre + direction
+    threshold = rng.uniform(0.0, 0.01, size=400)
+    found = duck.segments_min_signed_distance(p0, p1, threshold)
+    t = np.linspace(0, 1, 600)
+    dense = np.array(
+        [duck.signed_distance(a + t[:, None] * (b - a)).min() for a, b in zip(p0, p1, strict=True)]
+    )
+    certified = found >= threshold
+    assert 50 < certified.sum() < 390  # both verdicts occur
+    assert (dense[certified] >= threshold[certified] - 2.5e-4).all()
+    broad = duck.segments_distance_lower_bound(p0, p1) >= threshold
+    assert broad.sum() > 20 and (dense[broad] >= threshold[broad]).all()
