@@ -125,6 +125,24 @@ def pso_velocity(
     return np.clip(new, -v_max, v_max)
 
 
+def pso_move(
+    x: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Positions x + v kept in the box; a particle that would leave it stops at the wall, its
+    velocity along that axis set to 0 (the other axes keep theirs).
+
+    Args:
+        x, v: (P, n) positions and velocities.
+        lower, upper: (n,) the box.
+
+    Returns:
+        the new positions and velocities, (P, n) each.
+    """
+    x_new = x + v
+    hit = (x_new < lower) | (x_new > upper)
+    return np.clip(x_new, lower, upper), np.where(hit, 0.0, v)
+
+
 class _Progress:
     """A one-line progress bar on stderr, drawn only when stderr is a terminal."""
 
@@ -275,10 +293,7 @@ def run_pso(
                 on_iteration(snapshot())
             w = inertia(evaluations, settings)
             v = pso_velocity(v, x, personal_best, g_best, w, settings.c1, settings.c2, rng, v_max)
-            x_new = x + v
-            hit = (x_new < lower) | (x_new > upper)
-            v[hit] = 0.0  # a particle that hits a wall stops along that axis
-            x = np.clip(x_new, lower, upper)
+            x, v = pso_move(x, v, lower, upper)
     except KeyboardInterrupt:
         status = "interrupted"
     finally:

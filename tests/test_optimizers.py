@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pinograsp.errors import ConfigError
-from pinograsp.optimizers import PSOSettings, inertia, pso_velocity, run_pso
+from pinograsp.optimizers import PSOSettings, inertia, pso_move, pso_velocity, run_pso
 
 
 def sphere(X):
@@ -27,6 +27,38 @@ def test_velocity_update_by_hand():
     )
     # 0.9 v + 0.5*0.5*(p - x) + 0.5*0.5*(g - x) = (0.9+0.25+0.5, -0.9+0.25-0.5), clamped on y
     np.testing.assert_allclose(new, [[1.65, -0.5]])
+
+
+def test_velocity_update_tells_the_bests_and_the_random_draws_apart():
+    """c1 != c2 and distinct draws r1 (first) and r2 (second): swapping the personal and the
+    global best, or reusing r1 for r2, changes the answer."""
+
+    class TwoDraws:
+        def __init__(self):
+            self.draws = iter([0.2, 0.7])
+
+        def random(self, shape):
+            return np.full(shape, next(self.draws))
+
+    v = np.array([[0.1, 0.0]])
+    x = np.array([[0.0, 1.0]])
+    p = np.array([[1.0, 3.0]])
+    g = np.array([-2.0, 2.0])
+    new = pso_velocity(
+        v, x, p, g, w=0.5, c1=0.3, c2=0.8, rng=TwoDraws(), v_max=np.array([10.0, 10.0])
+    )
+    # 0.5 v + 0.3 * 0.2 (p - x) + 0.8 * 0.7 (g - x)
+    expected = 0.5 * v + 0.06 * (p - x) + 0.56 * (g - x)
+    np.testing.assert_allclose(new, expected)
+    np.testing.assert_allclose(new, [[0.05 + 0.06 - 1.12, 0.12 + 0.56]])
+
+
+def test_a_particle_stops_at_the_wall_it_hits():
+    x = np.array([[0.9, 0.5], [0.1, 0.5]])
+    v = np.array([[0.3, 0.2], [-0.05, -0.7]])
+    x_new, v_new = pso_move(x, v, np.zeros(2), np.ones(2))
+    np.testing.assert_allclose(x_new, [[1.0, 0.7], [0.05, 0.0]])
+    np.testing.assert_allclose(v_new, [[0.0, 0.2], [-0.05, 0.0]])  # stopped along that axis only
 
 
 def test_inertia_falls_linearly():

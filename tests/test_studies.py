@@ -6,6 +6,7 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -307,3 +308,53 @@ def test_study_errors_name_the_key_without_pydantic_dumps(tmp_path, capsys):
     assert main(["study", str(path), "--out", str(tmp_path / "o")]) == 2
     assert "unknown key 'max_evaluation' in 'base.optimizer'" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def _table_rows(text: str, header: str) -> list[list[str]]:
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    out = []
+    for line in lines[start + 2 :]:
+        if not line.startswith("|"):
+            break
+        out.append([cell.strip() for cell in line.strip("|").split("|")])
+    return out
+
+
+def test_the_summary_statistics_match_scipy_computed_from_the_rows():
+    """Medians, IQRs, median(A - B) and the Wilcoxon p-values of summary.md against numpy and
+    scipy on the same rows: a constant p, a flipped sign or a swapped pair would show."""
+    from scipy.stats import wilcoxon
+
+    from pinograsp.studies import summary_markdown
+
+    rng = np.random.default_rng(0)
+    rows = []
+    for seed in range(12):
+        base = rng.normal()
+        for method, shift in (("hybrid", 0.3), ("pso", 0.0), ("pswarm", 0.01)):
+            rows.append({
+                "hand": "dlr_hit2", "object": "duck", "method": method, "seed": seed,
+                "final_quality": base + shift + 0.05 * rng.normal(), "feasible": True,
+                "wall_time_s": 1.0, "status": "completed", "holds": "",
+            })
+    text = summary_markdown(rows)
+    q = {
+        m: np.array([r["final_quality"] for r in rows if r["method"] == m])
+        for m in ("hybrid", "pso", "pswarm")
+    }
+    for row in _table_rows(text, "| hand | object | method"):
+        method, median, iqr = row[2], row[7], row[8]
+        q25, q50, q75 = np.percentile(q[method], [25, 50, 75])
+        assert float(median) == pytest.approx(q50, rel=1e-3)
+        assert iqr == f"[{q25:.4g}, {q75:.4g}]"
+    tests = _table_rows(text, "| hand | object | A | B |")
+    assert len(tests) == 3
+    for _, _, a, b, pairs, median_diff, p in tests:
+        d = q[a] - q[b]  # rows of one method are in seed order
+        assert int(pairs) == 12
+        assert float(median_diff) == pytest.approx(np.median(d), rel=1e-3)
+        assert float(p) == pytest.approx(wilcoxon(d).pvalue, rel=1e-2)
+    by_pair = {(a, b): (float(m), float(p)) for _, _, a, b, _, m, p in tests}
+    assert by_pair["hybrid", "pso"][0] > 0.2 and by_pair["hybrid", "pso"][1] < 0.01
+    assert by_pair["pso", "pswarm"][1] > 0.01  # no real difference there
