@@ -462,3 +462,25 @@ def test_a_run_returns_its_k_best_distinct_grasps(tmp_path):
             assert max(np.abs(pa - pb).max(), np.abs(palm).max()) > 1e-3
     labels = [g["label"] for g in json.loads((out / "grasps.json").read_text())["grasps"]]
     assert labels == ["final", "initial"] + [f"rank{k}" for k in range(1, len(grasps) + 1)]
+
+
+@pytest.mark.parametrize("hand", ["allegro_right", "allegro_left"])
+def test_a_short_default_run_with_each_allegro_hand(tmp_path, hand):
+    """The shipped four-fingered hands through a whole run (approach seed, swarm, final
+    evaluation and a simulated validation): a feasible final grasp with four contacts."""
+    out = tmp_path / hand
+    code = run_set(
+        CONFIGS / "default.yaml",
+        out,
+        f"hand.name={hand}",
+        "optimizer.max_evaluations=84",
+        "output.figures=false",
+        "validation.candidates=1",
+    )
+    assert code == 0
+    r = json.loads((out / "result.json").read_text())
+    assert r["hand"] == hand and r["status"] == "completed"
+    assert r["final"]["feasible"] and len(r["final"]["contacts"]) == 4
+    assert r["evaluations"] == 84 and r["seed_evaluations"] < 2000
+    assert r["final"]["quality"] >= r["initial"]["quality"]
+    assert "validation" in r
