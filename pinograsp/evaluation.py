@@ -188,6 +188,37 @@ def _shape_gap(
     return float(d)
 
 
+def segment_distances(
+    p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+) -> np.ndarray:
+    """(K,) [m] the distance between segments p0 -> p1 and q0 -> q1 (K, 3 each; a segment of
+    zero length is a point), in closed form (Ericson, *Real-Time Collision Detection*, 5.1.9)."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    tiny = 1e-18
+    point_p, point_q = a <= tiny, e <= tiny
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = a * e - b * b
+        s = np.where(denom > tiny * np.maximum(a * e, tiny), (b * f - c * e) / denom, 0.0)
+        s = np.clip(s, 0.0, 1.0)
+        t = np.where(point_q, 0.0, (b * s + f) / e)
+        s_low = np.clip(np.where(point_p, 0.0, -c / a), 0.0, 1.0)
+        s_high = np.clip(np.where(point_p, 0.0, (b - c) / a), 0.0, 1.0)
+        s = np.where(t < 0, s_low, np.where(t > 1, s_high, s))
+        t = np.clip(t, 0.0, 1.0)
+        # a point p: t from projecting it; a point q: s from projecting it
+        t = np.where(point_p & ~point_q, np.clip(f / e, 0.0, 1.0), t)
+        s = np.where(point_q & ~point_p, np.clip(-c / a, 0.0, 1.0), s)
+        s = np.where(point_p, 0.0, s)
+        t = np.where(point_q, 0.0, t)
+    gap = (p0 + s[:, None] * d1) - (q0 + t[:, None] * d2)
+    return np.sqrt(np.einsum("ij,ij->i", gap, gap))
+
+
 def shape_distances(
     hand: Hand,
     obj: GraspObject,
@@ -304,6 +335,18 @@ class GraspEvaluator:
             (fingers[:, None] >= 0) & (fingers[None] >= 0) & (fingers[:, None] != fingers[None]), 1
         )
         self._pair_reach = self._shape_radius[:, None] + self._shape_radius[None]
+        # capsules and spheres (segment ends in the shape's frame, radius) for the finger pairs
+        self._round = np.array(
+            [isinstance(sh.geometry, (coal.Capsule, coal.Sphere)) for sh in shapes], dtype=bool
+        )
+        self._round_ends = np.zeros((len(shapes), 2, 3))
+        self._round_radius = np.zeros(len(shapes))
+        for k, sh in enumerate(shapes):
+            if isinstance(sh.geometry, coal.Capsule):
+                half = sh.geometry.halfLength
+                self._round_ends[k] = [[0.0, 0.0, -half], [0.0, 0.0, half]]
+            if self._round[k]:
+                self._round_radius[k] = sh.geometry.radius
         self._capsule_shapes = [k for k in self._link_shapes if shapes[k].capsule is not None]
         self._other_link_shapes = [k for k in self._link_shapes if shapes[k].capsule is None]
         self._capsule_radius = np.array([shapes[k].capsule[2] for k in self._capsule_shapes])
@@ -589,18 +632,36 @@ class GraspEvaluator:
         dist = np.linalg.norm(centres[:, None] - centres[None], axis=-1)
         close = np.argwhere(self._pair_mask & (dist <= self._pair_reach))
         out = []
-        res = self._dres
-        for a, b in close:
-            pa, pb = poses[a], poses[b]
-            res.clear()
-            d = coal.distance(
-                shapes[a].geometry,
-                coal.Transform3s(pa[:3, :3], pa[:3, 3]),
-                shapes[b].geometry,
-                coal.Transform3s(pb[:3, :3], pb[:3, 3]),
-                self._dreq,
-                res,
+        if not len(close):
+            return out
+        # capsules and spheres: the distance of their axes (a sphere's is a point) less the radii,
+        # in closed form for every close pair at once; other shapes: coal, one pair at a time
+        round_pair = self._round[close[:, 0]] & self._round[close[:, 1]]
+        gaps = np.full(len(close), np.nan)
+        if round_pair.any():
+            a, b = close[round_pair, 0], close[round_pair, 1]
+            ends = np.einsum("kij,kej->kei", poses[:, :3, :3], self._round_ends)
+            ends += poses[:, None, :3, 3]
+            gaps[round_pair] = (
+                segment_distances(ends[a, 0], ends[a, 1], ends[b, 0], ends[b, 1])
+                - self._round_radius[a]
+                - self._round_radius[b]
             )
+        res = self._dres
+        for j, (a, b) in enumerate(close):
+            if round_pair[j]:
+                d = gaps[j]
+            else:
+                pa, pb = poses[a], poses[b]
+                res.clear()
+                d = coal.distance(
+                    shapes[a].geometry,
+                    coal.Transform3s(pa[:3, :3], pa[:3, 3]),
+                    shapes[b].geometry,
+                    coal.Transform3s(pb[:3, :3], pb[:3, 3]),
+                    self._dreq,
+                    res,
+                )
             if d <= 0:
                 name = f"{shapes[a].name}/{shapes[b].name}"
                 out.append(Violation("finger_collision", name, float(max(-d, 1e-6))))

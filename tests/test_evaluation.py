@@ -161,3 +161,43 @@ def test_a_mesh_shape_bounding_radius_is_about_its_own_origin():
     mesh.addTriangle(vertices[0], vertices[1], vertices[3])
     mesh.endModel()
     assert _bounding_radius(mesh) >= np.linalg.norm(vertices, axis=1).max() - 1e-12
+
+
+def _random_rotation(rng):
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.random(random_state=rng).as_matrix()
+
+
+def test_capsule_and_sphere_pair_distances_equal_coal():
+    """The closed-form pair distances of the finger-collision check against coal, on capsules
+    and spheres apart and overlapping, parallel and crossed axes included."""
+    import coal
+
+    from pinograsp.evaluation import segment_distances
+
+    rng = np.random.default_rng(4)
+    ours, theirs = [], []
+    for k in range(600):
+        shapes, ends = [], []
+        for _ in range(2):
+            radius = rng.uniform(0.002, 0.01)
+            half = 0.0 if rng.random() < 0.25 else rng.uniform(0.0, 0.03)
+            shapes.append(coal.Sphere(radius) if half == 0.0 else coal.Capsule(radius, 2 * half))
+            ends.append((radius, half))
+        R1, R2 = _random_rotation(rng), _random_rotation(rng)
+        if k % 5 == 0:
+            R2 = R1  # parallel axes
+        t1, t2 = rng.normal(size=3) * 0.012, rng.normal(size=3) * 0.012
+        d = coal.distance(
+            shapes[0], coal.Transform3s(R1, t1), shapes[1], coal.Transform3s(R2, t2),
+            coal.DistanceRequest(), coal.DistanceResult(),
+        )
+        (r1, h1), (r2, h2) = ends
+        a0, a1 = t1 - R1[:, 2] * h1, t1 + R1[:, 2] * h1
+        b0, b1 = t2 - R2[:, 2] * h2, t2 + R2[:, 2] * h2
+        ours.append(segment_distances(a0[None], a1[None], b0[None], b1[None])[0] - r1 - r2)
+        theirs.append(d)
+    ours, theirs = np.array(ours), np.array(theirs)
+    assert (ours < 0).sum() > 50 and (ours > 0).sum() > 50
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9)
