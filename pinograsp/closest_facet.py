@@ -14,8 +14,8 @@ use one facet. This module grows a polytope P = conv(S), S a subset of W, from a
 
 Step 3 makes the answer exact when it stops, up to ``tol`` (1e-10 of the largest ||w||), whether or
 not the origin is inside (b >= 0 then certifies that it is not: epsilon 0). It is the
-expanding-polytope algorithm of GJK/EPA and, for this measure, Zheng & Qian's (2005) support-driven
-search; it typically adds 10-25 of the 40 wrenches. The loop is compiled with numba
+expanding-polytope algorithm of GJK/EPA and, for this measure, Zheng's ("An efficient algorithm for
+a grasp quality measure", IEEE T-RO 2013); it adds a median 8 of the 40 wrenches (at most ~20). The loop is compiled with numba
 (:mod:`pinograsp.closest_facet_kernel`; ``closest_facets`` runs chunks of a batch of wrench sets
 in threads, each set independent, so the result does not depend on the number of threads). Where it cannot decide (more than 64 wrenches, a
 nearly flat facet that a tolerance cannot place) it says so (:data:`FAILED`) and the caller uses
