@@ -82,6 +82,7 @@ class EvaluationResult:
         q: (nq,) joint coordinates.
         contacts: one :class:`~pinograsp.contact.Contact` per finger.
         violations: what makes it infeasible.
+        x: (n,) the candidate vector it was decoded from (chart coordinates, palm), when known.
     """
 
     quality: float
@@ -93,6 +94,7 @@ class EvaluationResult:
     q: np.ndarray
     contacts: tuple[Contact, ...]
     violations: tuple[Violation, ...] = ()
+    x: np.ndarray | None = None
 
     @property
     def contact_points(self) -> np.ndarray:
@@ -536,6 +538,7 @@ class GraspEvaluator:
                         Contact(f.name, p[k, i], nrm[k, i]) for i, f in enumerate(hand.fingers)
                     ),
                     violations=tuple(vs),
+                    x=np.array(X[k], dtype=float),
                 )
             )
         return results

@@ -67,6 +67,7 @@ def grasp_record(setup: RunSetup, result: EvaluationResult) -> dict:
         "violations": [
             {"kind": v.kind, "where": v.where, "size": float(v.size)} for v in result.violations
         ],
+        **({"x": [float(v) for v in result.x]} if result.x is not None else {}),
     }
 
 

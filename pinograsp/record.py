@@ -67,6 +67,10 @@ class GraspRecord(_Record):
     contacts: list[ContactRecord]
     violations: list[ViolationRecord] = []
     plan: dict[str, Any] | None = None
+    x: list[float] | None = Field(
+        None, description="the candidate vector (chart coordinates per finger, palm position and "
+        "rotation vector): evaluator.evaluate(x) re-scores the grasp"
+    )
 
     @property
     def points(self) -> np.ndarray:
