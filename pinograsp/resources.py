@@ -33,6 +33,11 @@ def objects_dir() -> Path:
     return _PACKAGE_DIR / "data" / "objects"
 
 
+def best_known_dir() -> Path:
+    """Directory holding the best-known reference grasps (package data, ``docs/best_known.md``)."""
+    return _PACKAGE_DIR / "data" / "best_known"
+
+
 @cache
 def example_robot_data_dir() -> Path:
     """The ``share/example-robot-data`` directory of the installed ``example-robot-data`` package.

@@ -57,6 +57,7 @@ RUNS_COLUMNS = [
     "status",
     "holds",
     "directions_held",
+    "gap_to_best",
 ]
 
 
@@ -183,7 +184,7 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
         ):
             changes = _stored_changes(out, config)
             if changes == []:
-                return _row(record)
+                return _row(record, config_dict)
             why = "its config.yaml is missing or invalid" if changes is None else (
                 "it was run with another configuration (" + "; ".join(changes) + ")"
             )
@@ -199,7 +200,7 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
                 if _worker_stopping is not None and requested():
                     _worker_stopping.set()
     except NoFeasibleGraspError:  # run() has recorded it, with the seed search's evaluations
-        return _row(read_run_record(result_path))
+        return _row(read_run_record(result_path), config_dict)
     except PinograspError as exc:  # before run() had a record to write (a mesh, a hand)
         record = {
             "name": config.name,
@@ -218,11 +219,13 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
             out / "config.yaml", yaml.safe_dump(config.model_dump(), sort_keys=False)
         )
         return _row(parse_run_record(write_run_record(result_path, record)))
-    return _row(outcome.record)
+    return _row(outcome.record, config_dict)
 
 
-def _row(record: RunRecord) -> dict:
-    """The runs.csv row of a run record (NaN qualities for a failed run)."""
+def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
+    """The runs.csv row of a run record (NaN qualities for a failed run); with the run's
+    configuration, its gap to the best-known grasp (:mod:`pinograsp.best_known`; blank where
+    there is no reference for its scoring)."""
     row = {
         "method": record.method,
         "object": record.object.name,
@@ -250,6 +253,12 @@ def _row(record: RunRecord) -> dict:
             final_condition_number=final.condition,
             feasible=final.feasible,
         )
+    row["gap_to_best"] = ""
+    if config_dict is not None and final is not None and final.feasible:
+        from .best_known import gap_to_best
+
+        gap = gap_to_best(validate_run_config(config_dict).model_dump(), final.quality)
+        row["gap_to_best"] = "" if math.isnan(gap) else gap
     return row
 
 
@@ -456,7 +465,11 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
             out = validate_run_dir(run_dir, base_dir)
             record.validation = validation_summary(out)
             write_run_record(run_dir / "result.json", record)
-        rows.append(_row(record))
+        try:
+            stored = validate_run_config(read_yaml(run_dir / "config.yaml")).model_dump()
+        except (PinograspError, OSError):  # no gap for a run without a readable config
+            stored = None
+        rows.append(_row(record, stored))
     write_runs_csv(out_dir / "runs.csv", rows)
     write_text_atomic(out_dir / "summary.md", summary_markdown(rows))
     return rows
@@ -489,8 +502,8 @@ def summary_markdown(rows: list[dict]) -> str:
         "# Study summary",
         "",
         "| hand | object | method | runs | failed | success | holds (sim) | median Q | IQR Q "
-        "| median wall time [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| median wall time [s] | within 5 % of best known |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
@@ -507,14 +520,21 @@ def summary_markdown(rows: list[dict]) -> str:
         wall = np.median([r["wall_time_s"] for r in rs])
         validated = [r for r in rs if r.get("holds", "") != ""]
         holds = f"{sum(bool(r['holds']) for r in validated)}/{len(rs)}" if validated else "n/a"
+        gaps = [r.get("gap_to_best", "") for r in rs]
+        if any(g != "" for g in gaps):  # a failed or infeasible run counts against it
+            near = f"{sum(g != '' and float(g) <= 0.05 for g in gaps)}/{len(rs)}"
+        else:
+            near = "n/a"
         out.append(
             f"| {hand} | {obj} | {method} | {len(rs)} | {failed} | {ok:.0%} | {holds} | {median} "
-            f"| {iqr} | {wall:.1f} |"
+            f"| {iqr} | {wall:.1f} | {near} |"
         )
     out += [
         "",
         "holds (sim): final grasps that hold in all six directions of the MuJoCo validation, of",
-        "all runs (a failed or unvalidated run counts against it).",
+        "all runs (a failed or unvalidated run counts against it). within 5 % of best known: runs",
+        "whose final Q is at least 95 % of the best feasible grasp known for the same scoring",
+        "(`docs/best_known.md`; n/a: no reference for it).",
         "",
         "Paired Wilcoxon signed-rank tests on the final quality (pairs: same hand, object, seed,",
         "both runs finished):",

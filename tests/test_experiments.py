@@ -107,9 +107,9 @@ def test_result_json_is_consistent_with_a_recomputation(paper_run):
             r["objective"]["num_edges"],
             r["object"]["torque_scale"],
         )
-        assert g["epsilon"] == pytest.approx(eps, abs=1e-12)
+        assert g["epsilon"] == pytest.approx(eps, abs=1e-9)  # qhull's joggle: ~1e-10
         assert g["quality"] == pytest.approx(
-            Objective("paper")(eps, g["condition_number"]), rel=1e-12
+            Objective("paper")(g["epsilon"], g["condition_number"]), rel=1e-12
         )
         assert all(c["finger"] == f for c, f in zip(g["contacts"], hand.finger_names, strict=True))
     assert r["final"]["quality"] >= r["initial"]["quality"]
