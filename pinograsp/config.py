@@ -269,6 +269,9 @@ class OptimizerConfig(ConfigSection):
     inertia_end: float = Field(_PSO.inertia_end, ge=0)
     velocity_clamp: float = Field(_PSO.velocity_clamp, gt=0)
     palm_range: float | None = Field(None, gt=0, description="[m]; null: max radius + reach")
+    cma_sigma: float = Field(
+        0.02, gt=0, le=1, description="cmaes: initial step size (fraction of the box)"
+    )
     poll_alpha_start: float = Field(_POLL.alpha_start, gt=0, description="pswarm: first poll step (fraction)")
     poll_expand: float = Field(_POLL.expand, ge=1)
     poll_contract: float = Field(_POLL.contract, gt=0, lt=1)

@@ -14,9 +14,9 @@ def sphere(X):
 
 
 def test_registry_lists_the_methods():
-    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic"}
-    with pytest.raises(UnknownNameError, match="hybrid, memetic, pso, pswarm, pswarm_hybrid"):
-        get_method("cmaes")
+    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes"}
+    with pytest.raises(UnknownNameError, match="cmaes, hybrid, memetic, pso, pswarm, pswarm_hybrid"):
+        get_method("annealing")
     assert {n for n, m in METHODS.items() if m.refines} == {"hybrid", "pswarm_hybrid", "memetic"}
 
 
@@ -60,3 +60,62 @@ def test_box_problem_checks_its_bounds():
         BoxProblem(np.ones(2), np.ones(2), sphere, budget=10)
     with pytest.raises(PinograspError, match="at least 1"):
         BoxProblem(-np.ones(2), np.ones(2), sphere, budget=0)
+
+
+def _shifted_sphere(X):
+    return -np.sum((np.atleast_2d(X) - 0.3) ** 2, axis=1)
+
+
+def test_cmaes_finds_the_optimum_within_the_exact_budget_and_the_box():
+    calls = []
+
+    def f(X):
+        calls.append(np.array(X))
+        return _shifted_sphere(X)
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=3001, swarm_size=12, cma_sigma=0.2)
+    problem = BoxProblem(-np.ones(4), np.ones(4), f, budget=3001, seeds=np.zeros((1, 4)))
+    r = run_method(problem, settings, np.random.default_rng(0))
+    seen = np.vstack(calls)
+    assert len(seen) == r.evaluations == 3001  # the last generation cut to the budget
+    assert seen.min() >= -1 and seen.max() <= 1
+    np.testing.assert_allclose(r.x, 0.3, atol=1e-4)
+    assert r.quality == pytest.approx(_shifted_sphere(r.x)[0]) and r.method == "cmaes"
+    assert r.info["restarts"] >= 1  # converged long before the budget: IPOP restarts
+    assert r.info["final_popsize"] == 12 * 2 ** r.info["restarts"]
+    best = [h.best_quality for h in r.history]
+    assert all(a <= b for a, b in zip(best, best[1:], strict=False))
+
+
+def test_cmaes_is_deterministic_under_a_seed_and_starts_at_the_seed_grasp():
+    settings = OptimizerConfig(method="cmaes", max_evaluations=300, swarm_size=10)
+    first = []
+
+    def f(X):
+        if not first:
+            first.append(np.array(X))
+        return _shifted_sphere(X)
+
+    problem = BoxProblem(-np.ones(3), np.ones(3), f, budget=300, seeds=np.full((1, 3), -0.8))
+    a = run_method(problem, settings, np.random.default_rng(5))
+    b = run_method(problem, settings, np.random.default_rng(5))
+    c = run_method(problem, settings, np.random.default_rng(6))
+    assert np.array_equal(a.x, b.x) and a.quality == b.quality
+    assert not np.array_equal(a.x, c.x)
+    # sigma 0.02 of the box around the seed: the first generation stays near it
+    assert np.abs(first[0] - (-0.8)).max() < 0.02 * 2 * 6
+
+
+def test_cmaes_ctrl_c_returns_the_best_so_far():
+    calls = []
+
+    def f(X):
+        calls.append(1)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+        return _shifted_sphere(X)
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=1000, swarm_size=8)
+    problem = BoxProblem(-np.ones(2), np.ones(2), f, budget=1000)
+    r = run_method(problem, settings, np.random.default_rng(0))
+    assert r.status == "interrupted" and r.evaluations == 32 and np.isfinite(r.quality)

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import ConfigError, UnknownNameError
+from .cmaes import cmaes
 from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
 from .refine import hybrid, pswarm_hybrid
@@ -63,6 +64,7 @@ METHODS: dict[str, Method] = {
             "PSO with IPOPT on the leader whenever an iteration does not improve it",
             refines=True,
         ),
+        Method("cmaes", cmaes, "CMA-ES (the cma package) with IPOP restarts: an external baseline"),
     )
 }
 
