@@ -58,6 +58,22 @@ def _cmd_distortion(args: argparse.Namespace) -> int:
     return 0
 
 
+#: what a newcomer is looking at, printed under a run's qualities (``docs/paper_reproduction.md``)
+_OBJECTIVE_NOTES = {
+    "paper": (
+        "  (objective 'paper': the paper's eq. 1 read literally, Q = eps - 1000/n_c; every grasp "
+        "found scores below 0 and the term rewards a larger n_c,\n   so the search trades "
+        "manipulability for epsilon; the paper's 11.08 -> 26.38 used a normalisation it does not "
+        "give: docs/paper_reproduction.md.\n   For grasps to use: configs/default.yaml, the "
+        "'weighted' objective)"
+    ),
+    "paper_rescaled": (
+        "  (objective 'paper_rescaled': Q = 1000 eps(L = 1 m) - 1/n_c, one reading of the paper's "
+        "normalisation: docs/paper_reproduction.md)"
+    ),
+}
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_run_config
     from .experiments import run
@@ -81,6 +97,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"  {r.evaluations} evaluations (+{r.seed_evaluations} for the seed grasp) in "
         f"{r.wall_time_s:.1f} s; status {r.status}; results in {out}"
     )
+    if r.objective["kind"] in _OBJECTIVE_NOTES:
+        print(_OBJECTIVE_NOTES[r.objective["kind"]])
     v = r.validation
     if v is not None:
         tried = len(v.get("candidates", []))
