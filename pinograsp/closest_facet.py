@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import QualityInputError
+
 #: status codes of :func:`closest_facets`
 CERTIFIED, FLAT, FAILED = 0, 1, 2
 
@@ -52,7 +54,9 @@ def closest_facets_with_counts(W: np.ndarray, threads: int = 1):
 
     W = np.ascontiguousarray(W, dtype=float)
     if W.ndim != 3 or W.shape[2] != 6:
-        raise ValueError(f"wrench sets must have shape (B, n, 6), got {W.shape}")
+        raise QualityInputError(f"wrench sets must have shape (B, n, 6), got {W.shape}")
+    if not np.isfinite(W).all():
+        raise QualityInputError("a wrench set contains NaN or infinity")
     B = len(W)
     status = np.empty(B, dtype=np.int64)
     offsets = np.empty(B)

@@ -115,3 +115,14 @@ def test_the_answer_does_not_depend_on_the_number_of_threads():
     two = cf.closest_facets(W, threads=2)
     for a, b in zip(one, two, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_bad_wrench_sets_get_a_clear_error():
+    from pinograsp.errors import QualityInputError
+
+    with pytest.raises(QualityInputError, match="shape \\(B, n, 6\\)"):
+        cf.epsilons(np.zeros((3, 40, 5)))
+    bad = np.random.default_rng(0).normal(size=(2, 40, 6))
+    bad[1, 3, 2] = np.nan
+    with pytest.raises(QualityInputError, match="NaN or infinity"):
+        cf.epsilons(bad)
