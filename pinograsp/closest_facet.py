@@ -64,7 +64,7 @@ def closest_facets_with_counts(W: np.ndarray, threads: int = 1):
     verts = np.full((B, 6), -1, dtype=np.int64)
     info = np.zeros((B, 2), dtype=np.int64)
     out = (status, offsets, normals, verts, info)
-    chunks = max(1, min(int(threads), B // 8))  # a thread for fewer than 8 sets costs more
+    chunks = max(1, min(int(threads), B // 4))  # at least 4 sets (~0.2 ms each) a thread
     if chunks == 1:
         closest_facets_into(W, CERTIFICATE_RTOL, *out)
     else:  # each set is independent: the same numbers for any number of threads

@@ -484,3 +484,25 @@ def test_a_short_default_run_with_each_allegro_hand(tmp_path, hand):
     assert r["evaluations"] == 84 and r["seed_evaluations"] < 2000
     assert r["final"]["quality"] >= r["initial"]["quality"]
     assert "validation" in r
+
+
+def test_one_and_two_threads_give_the_same_result(tmp_path, monkeypatch):
+    """epsilon's batch is shared among threads, each wrench set on its own: the same run with
+    threads=1 and threads=2 writes the same grasps, qualities and evaluation counts."""
+    import pinograsp.closest_facet as closest_facet
+
+    pools = []
+    original = closest_facet._pool
+    monkeypatch.setattr(closest_facet, "_pool", lambda n: pools.append(n) or original(n))
+    records = []
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}"
+        assert run_set(
+            CONFIGS / "default.yaml", out, FAST_SET, f"threads={threads}",
+            "output.figures=false", "validation.enabled=false",
+        ) == 0
+        records.append(json.loads((out / "result.json").read_text()))
+    a, b = records
+    assert pools and set(pools) == {2}  # the second run did share batches between two threads
+    for key in ("initial", "final", "evaluations", "seed_evaluations"):
+        assert a[key] == b[key]
