@@ -167,7 +167,11 @@ def store_references(
         ref = dict(new)
         path = reference_path(hand, obj, directory)
         old = load_best_known(hand, obj, directory)
+        ref["studies"] = [ref.pop("study")] if "study" in ref else list(ref.get("studies", []))
         if old is not None and old.scoring == ref["scoring"]:
+            stored = json.loads(path.read_text())
+            ref["runs"] = ref.get("runs", 0) + stored.get("runs", 0)
+            ref["studies"] = sorted(set(ref["studies"]) | set(stored.get("studies", [])))
             if old.feasible["quality"] > ref["feasible"]["quality"]:
                 ref["feasible"] = old.feasible
             if old.holds is not None and (
