@@ -26,6 +26,18 @@ def subtract_projection(v, q):
         v[j] -= c * q[j]
 
 @njit(cache=True, nogil=True)
+def affine_residual(W, i, origin, basis, k, v):
+    """W[i] - W[origin] with its components along the k orthonormal rows of basis removed (into
+    v, twice for round-off); its norm."""
+    for j in range(6):
+        v[j] = W[i, j] - W[origin, j]
+    for _ in range(2):
+        for m in range(k):
+            subtract_projection(v, basis[m])
+    return np.sqrt(dot(v, v))
+
+
+@njit(cache=True, nogil=True)
 def facet_plane(W, verts, interior, scale, out_u):
     """Unit normal (into out_u) and offset of the hyperplane through W[verts] (6 wrenches),
     oriented so that ``interior`` is inside; nan when the six are nearly affinely dependent."""
@@ -90,23 +102,13 @@ def closest_facet(W, rtol, out_u, out_verts, out_info):
     for k in range(1, 7):
         best, best_norm = -1, 0.0
         for i in range(n):
-            for j in range(6):
-                v[j] = W[i, j] - W[chosen[0], j]
-            for _ in range(2):
-                for m in range(k - 1):
-                    subtract_projection(v, basis[m])
-            nv = np.sqrt(dot(v, v))
+            nv = affine_residual(W, i, chosen[0], basis, k - 1, v)
             if nv > best_norm:
                 best, best_norm = i, nv
         if best_norm <= 1e-9 * scale:
             return 1, 0.0  # the wrenches span less than 6 affine dimensions: epsilon 0
         chosen[k] = best
-        for j in range(6):
-            v[j] = W[best, j] - W[chosen[0], j]
-        for _ in range(2):
-            for m in range(k - 1):
-                subtract_projection(v, basis[m])
-        nv = np.sqrt(dot(v, v))
+        nv = affine_residual(W, best, chosen[0], basis, k - 1, v)
         for j in range(6):
             basis[k - 1, j] = v[j] / nv
     interior = np.zeros(6)

@@ -41,20 +41,16 @@ def raise_if_requested() -> None:
 
 
 @contextmanager
-def signals_as_requests():
-    """SIGINT and SIGTERM are only recorded inside the block (:func:`requested`), never raised.
-
-    For code that waits on other threads or processes (a pool of workers): an exception raised
-    inside the waiting machinery can leave its locks or pipes half-used, so the waiter polls
-    :func:`requested` instead. Outside the main thread the block runs unchanged.
-    """
+def _handling(handler):
+    """SIGINT and SIGTERM go to ``handler`` inside the block (the main thread only), then back to
+    what they were; a request belongs to the block that saw it."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     clear()
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in previous:
-        signal.signal(s, _record)
+        signal.signal(s, handler)
     try:
         yield
     finally:
@@ -67,22 +63,19 @@ def _record(signum, frame) -> None:
     _requested.set()
 
 
-@contextmanager
+def signals_as_requests():
+    """SIGINT and SIGTERM are only recorded inside the block (:func:`requested`), never raised.
+
+    For code that waits on other threads or processes (a pool of workers): an exception raised
+    inside the waiting machinery can leave its locks or pipes half-used, so the waiter polls
+    :func:`requested` instead. Outside the main thread the block runs unchanged.
+    """
+    return _handling(_record)
+
+
 def signals_as_interrupts():
     """SIGINT and SIGTERM raise ``KeyboardInterrupt`` (and are remembered) inside the block.
 
     Outside the main thread (where Python cannot install handlers) the block runs unchanged.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    clear()
-    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    for s in previous:
-        signal.signal(s, _handler)
-    try:
-        yield
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-        clear()  # a request belongs to the block that saw it
+    return _handling(_handler)
