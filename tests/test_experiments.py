@@ -506,3 +506,15 @@ def test_one_and_two_threads_give_the_same_result(tmp_path, monkeypatch):
     assert pools and set(pools) == {2}  # the second run did share batches between two threads
     for key in ("initial", "final", "evaluations", "seed_evaluations"):
         assert a[key] == b[key]
+
+
+def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
+    args = ("--set", f"seed={QUICK_SEED['paper_parallelepiped']}", "--set", "output.figures=false",
+            "--set", "validation.enabled=false")
+    assert run_cli(CONFIGS / "paper_parallelepiped.yaml", tmp_path / "p", *args) == 0
+    out = capsys.readouterr().out
+    assert "objective 'paper': the paper's eq. 1 read literally" in out
+    assert "docs/paper_reproduction.md" in out
+    assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
+                   "--set", "validation.enabled=false") == 0
+    assert "read literally" not in capsys.readouterr().out  # the default needs no such note
