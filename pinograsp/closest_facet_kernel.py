@@ -79,6 +79,23 @@ def facet_plane(W, verts, interior, scale, out_u):
     return b
 
 @njit(cache=True, nogil=True)
+def store_facet(W, slot, verts, normals, offsets, alive, masks, interior, scale, u):
+    """The plane, the live flag and the vertex mask of the facet whose six wrench indices are in
+    ``verts[slot]``; False when its wrenches are nearly affinely dependent (no plane)."""
+    b = facet_plane(W, verts[slot], interior, scale, u)
+    if np.isnan(b):
+        return False
+    normals[slot] = u
+    offsets[slot] = b
+    alive[slot] = True
+    mask = np.uint64(0)
+    for k in range(6):
+        mask |= np.uint64(1) << np.uint64(verts[slot, k])
+    masks[slot] = mask
+    return True
+
+
+@njit(cache=True, nogil=True)
 def closest_facet(W, rtol, out_u, out_verts, out_info):
     """One wrench set: (status, offset b of the nearest facet, its normal and vertices)."""
     n = W.shape[0]
@@ -130,16 +147,8 @@ def closest_facet(W, rtol, out_u, out_verts, out_info):
             if k != drop:
                 verts[count, m] = chosen[k]
                 m += 1
-        b = facet_plane(W, verts[count], interior, scale, u)
-        if np.isnan(b):
+        if not store_facet(W, count, verts, normals, offsets, alive, masks, interior, scale, u):
             return 2, 0.0
-        normals[count] = u
-        offsets[count] = b
-        alive[count] = True
-        mask = np.uint64(0)
-        for k in range(6):
-            mask |= np.uint64(1) << np.uint64(verts[count, k])
-        masks[count] = mask
         count += 1
     inserted = np.uint64(0)
     for k in range(7):
@@ -208,13 +217,10 @@ def closest_facet(W, rtol, out_u, out_verts, out_info):
                     )
                 verts[count] = verts[f]
                 verts[count, k] = support
-                b = facet_plane(W, verts[count], interior, scale, u)
-                if np.isnan(b):
+                if not store_facet(
+                    W, count, verts, normals, offsets, alive, masks, interior, scale, u
+                ):
                     return 2, 0.0
-                normals[count] = u
-                offsets[count] = b
-                alive[count] = True
-                masks[count] = (masks[f] & ~(np.uint64(1) << np.uint64(verts[f, k]))) | bit
                 count += 1
             elif s - r > 2:
                 return 2, 0.0  # a ridge of more than two visible facets: not a manifold
