@@ -337,7 +337,8 @@ class GraspEvaluator:
             (fingers[:, None] >= 0) & (fingers[None] >= 0) & (fingers[:, None] != fingers[None]), 1
         )
         self._pair_reach = self._shape_radius[:, None] + self._shape_radius[None]
-        # capsules and spheres (segment ends in the shape's frame, radius) for the finger pairs
+        # capsules and spheres: segment ends in the shape's frame (a sphere's: its centre twice;
+        # other shapes: their origin) and radius, for the link checks and the finger pairs
         self._round = np.array(
             [isinstance(sh.geometry, (coal.Capsule, coal.Sphere)) for sh in shapes], dtype=bool
         )
@@ -362,10 +363,6 @@ class GraspEvaluator:
         )
         if np.any(self._capsule_threshold < 0):
             raise PinograspError("penetration_tolerance exceeds a capsule's radius")
-        self._capsule_ends = {}
-        for k in self._capsule_shapes:  # segment ends in the shape's own frame (axis z)
-            half = shapes[k].geometry.halfLength
-            self._capsule_ends[k] = (np.array([0, 0, -half, 1.0]), np.array([0, 0, half, 1.0]))
 
     # ------------------------------------------------------------------ setup helpers
     def _hand_reach(self) -> float:
@@ -464,9 +461,7 @@ class GraspEvaluator:
         wrench_sets = [
             self.contact_model.wrenches(p[k], nrm[k], self.torque_scale) for k in idx
         ]
-        if not wrench_sets:
-            pass
-        elif self.epsilon_solver == "expanding_polytope":
+        if wrench_sets and self.epsilon_solver == "expanding_polytope":
             eps[idx] = closest_facet.epsilons(np.array(wrench_sets), self.threads)
         elif self._pool is not None and len(wrench_sets) > 1:
             eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))
@@ -489,15 +484,15 @@ class GraspEvaluator:
                 squeeze_ok[k] = shortfall[k] <= 1e-6
         t5 = time.perf_counter()
         feasible = kin_ok & fc & squeeze_ok
-        names = self.objective.extra_terms  # terms beyond epsilon and 1 / n_c
-        extra = {name: np.zeros(n) for name in names}
-        for k, W in zip(idx, wrench_sets, strict=True) if names else ():
+        terms = {name: get_term(name) for name in self.objective.extra_terms}  # beyond eps, 1/n_c
+        extra = {name: np.zeros(n) for name in terms}
+        for k, W in zip(idx, wrench_sets, strict=True) if terms else ():
             # one measures object a grasp, so terms that share a hull compute it once
             measures = GraspMeasures(
                 p[k], nrm[k], W, eps[k], nc[k], self.contact_model, self.torque_scale
             )
-            for name in names:
-                extra[name][k] = get_term(name).value(measures)
+            for name, term in terms.items():
+                extra[name][k] = term.value(measures)
         t6 = time.perf_counter()
         objective = np.where(kin_ok, self.objective(eps, nc, extra), np.nan)
         # a force-closure grasp without a squeeze ranks above one that is not force closure:
@@ -589,8 +584,11 @@ class GraspEvaluator:
         poses = np.array([joint_T[sh.joint_id] @ sh.placement for sh in shapes])
 
         # cheapest first: finger-finger collisions (a broad phase, then few coal calls)
+        # every shape's axis ends in the object frame, (S, 2, 3)
+        ends = np.einsum("kij,kej->kei", poses[:, :3, :3], self._round_ends)
+        ends += poses[:, None, :3, 3]
         if tol.check_finger_collisions:
-            violations += self._finger_collisions(poses)
+            violations += self._finger_collisions(poses, ends)
             if stop_early and violations:
                 return violations
 
@@ -607,8 +605,7 @@ class GraspEvaluator:
             return violations
         caps = self._capsule_shapes
         if caps:
-            p0 = np.array([poses[k] @ self._capsule_ends[k][0] for k in caps])[:, :3]
-            p1 = np.array([poses[k] @ self._capsule_ends[k][1] for k in caps])[:, :3]
+            p0, p1 = ends[caps, 0], ends[caps, 1]
             radius, threshold = self._capsule_radius, self._capsule_threshold
             closest = obj.segments_min_signed_distance(p0, p1, threshold)
             for j in np.flatnonzero(closest < threshold):
@@ -628,7 +625,7 @@ class GraspEvaluator:
                 violations.append(Violation(kind, sh.name, float(required - gap)))
         return violations
 
-    def _finger_collisions(self, poses: np.ndarray) -> list[Violation]:
+    def _finger_collisions(self, poses: np.ndarray, ends: np.ndarray) -> list[Violation]:
         """Shapes of different fingers that touch (broad phase on bounding spheres, then coal)."""
         shapes = self.hand.collision_shapes
         centres = poses[:, :3, 3]
@@ -643,8 +640,6 @@ class GraspEvaluator:
         gaps = np.full(len(close), np.nan)
         if round_pair.any():
             a, b = close[round_pair, 0], close[round_pair, 1]
-            ends = np.einsum("kij,kej->kei", poses[:, :3, :3], self._round_ends)
-            ends += poses[:, None, :3, 3]
             gaps[round_pair] = (
                 segment_distances(ends[a, 0], ends[a, 1], ends[b, 0], ends[b, 1])
                 - self._round_radius[a]
