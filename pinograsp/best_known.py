@@ -72,14 +72,26 @@ def load_best_known(hand: str, obj: str, directory: Path | None = None) -> BestK
         PinograspError: the file exists but is not a reference.
     """
     path = reference_path(hand, obj, directory)
+    data = _read_reference(path)
+    return None if data is None else _reference(data, path)
+
+
+def _read_reference(path: Path) -> dict | None:
+    """The stored mapping at ``path``, or None when there is no file."""
     if not path.is_file():
         return None
     try:
-        data = json.loads(path.read_text())
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise PinograspError(f"{path} is not a best-known reference: {exc}") from exc
+
+
+def _reference(data: dict, path: Path) -> BestKnown:
+    try:
         return BestKnown(
             data["hand"], data["object"], data["scoring"], data["feasible"], data.get("holds"), path
         )
-    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+    except (KeyError, TypeError) as exc:
         raise PinograspError(f"{path} is not a best-known reference: {exc}") from exc
 
 
@@ -166,10 +178,10 @@ def store_references(
     for (hand, obj), new in sorted(references.items()):
         ref = dict(new)
         path = reference_path(hand, obj, directory)
-        old = load_best_known(hand, obj, directory)
+        stored = _read_reference(path)
+        old = None if stored is None else _reference(stored, path)
         ref["studies"] = [ref.pop("study")] if "study" in ref else list(ref.get("studies", []))
         if old is not None and old.scoring == ref["scoring"]:
-            stored = json.loads(path.read_text())
             ref["runs"] = ref.get("runs", 0) + stored.get("runs", 0)
             ref["studies"] = sorted(set(ref["studies"]) | set(stored.get("studies", [])))
             if old.feasible["quality"] > ref["feasible"]["quality"]:

@@ -224,8 +224,8 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
 
 def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
     """The runs.csv row of a run record (NaN qualities for a failed run); with the run's
-    configuration, its gap to the best-known grasp (:mod:`pinograsp.best_known`; blank where
-    there is no reference for its scoring)."""
+    configuration (a complete ``RunConfig.model_dump()``), its gap to the best-known grasp
+    (:mod:`pinograsp.best_known`; blank where there is no reference for its scoring)."""
     row = {
         "method": record.method,
         "object": record.object.name,
@@ -257,7 +257,7 @@ def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
     if config_dict is not None and final is not None and final.feasible:
         from .best_known import gap_to_best
 
-        gap = gap_to_best(validate_run_config(config_dict).model_dump(), final.quality)
+        gap = gap_to_best(config_dict, final.quality)
         row["gap_to_best"] = "" if math.isnan(gap) else gap
     return row
 
