@@ -3,6 +3,8 @@ joints a finger, ``tests/_sim_hands.py``) around a 3 cm sphere."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from _sim_hands import cartesian_hand, sphere_object
@@ -18,6 +20,7 @@ K = 2000.0  # [N/m] slide-joint servos
 s3 = np.sqrt(3) / 2
 DIRECTIONS = np.array([[0, 0, 1], [0, 0, -1], [1, 0, 0], [-0.5, s3, 0], [-0.5, -s3, 0]], float)
 PALM = PalmPose.identity()
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 
 @pytest.fixture(scope="module")
@@ -122,3 +125,64 @@ def test_thresholds_decide_the_verdict(scene_parts):
     from pinograsp.sim.protocol import simulate_grasp
 
     assert not simulate_grasp(validator.scene, PALM, plan, strict).holds
+
+
+def _pinch_twist_rotation(scene_parts, torsion: float, torque: float) -> float:
+    """[deg] the largest turn of the sphere (sampled every 5 ms) that a 30 N two-finger pinch
+    along x lets a ``torque`` [N m] about x cause in 0.5 s (after the squeeze and a settle)."""
+    import mujoco
+
+    from pinograsp.sim.protocol import _drive, _object_pose, _pose_change
+
+    hand, obj = scene_parts
+    settings = ValidatorSettings(
+        scene=SceneSettings(stiffness=K, friction=0.4, torsional_friction=torsion),
+        squeeze=SqueezeSettings(pregrasp_clearance=0.005),
+    )
+    scene = GraspValidator(hand, obj, settings).scene
+    at = np.full(5, R_OBJ + R_TIP + 0.015)
+    at[2] = R_OBJ + R_TIP
+    q = _q_at(at)
+    q[9:12] = (R_OBJ + R_TIP) * np.array([-1.0, 0, 0]) - BASE * DIRECTIONS[3]
+    squeeze = q.copy()
+    squeeze[6:9] -= (30.0 / K) * np.array([1.0, 0, 0])
+    squeeze[9:12] -= (30.0 / K) * np.array([-1.0, 0, 0])
+    scene.set_palm(PALM)
+    data = mujoco.MjData(scene.model)
+    a = scene.object_qpos
+    data.qpos[:] = scene.hand_qpos(q)
+    data.qpos[a : a + 7] = [0, 0, 0, 1, 0, 0, 0]
+    act = scene.actuator_q
+    data.ctrl[:] = q[act]
+    mujoco.mj_forward(scene.model, data)
+    _drive(scene, data, q[act], squeeze[act], 0.2)
+    _drive(scene, data, squeeze[act], squeeze[act], 0.2)
+    p0, q0 = _object_pose(scene, data)
+    data.xfrc_applied[scene.object_body, 3:] = [torque, 0.0, 0.0]
+    largest = 0.0
+    for _ in range(100):
+        _drive(scene, data, squeeze[act], squeeze[act], 0.005)
+        largest = max(largest, _pose_change(p0, q0, *_object_pose(scene, data))[1])
+    return largest
+
+
+def test_torsional_friction_is_the_soft_finger_in_simulation(scene_parts):
+    """A pinch resists a twist about its own axis only through torsional friction: with
+    gamma = 5 mm two 29.4 N contacts bear up to 2 * 0.005 * 29.4 = 0.294 N m. 0.05 N m turns
+    the sphere with point contacts (condim 3); with soft ones (condim 4) 0.25 N m does not
+    and 0.35 N m does."""
+    assert _pinch_twist_rotation(scene_parts, 0.0, 0.05) > 90.0
+    assert _pinch_twist_rotation(scene_parts, 0.005, 0.25) < 5.0
+    assert _pinch_twist_rotation(scene_parts, 0.005, 0.35) > 90.0
+
+
+def test_the_soft_finger_model_reaches_the_scene_from_the_config():
+    from pinograsp.config import load_run_config
+    from pinograsp.sim.validator import settings_from_config
+
+    point = load_run_config(CONFIGS / "default.yaml")[0]
+    soft = load_run_config(
+        CONFIGS / "default.yaml", ["contact.model=soft_finger", "contact.torsion=0.002"]
+    )[0]
+    assert settings_from_config(point).scene.torsional_friction == 0.0
+    assert settings_from_config(soft).scene.torsional_friction == 0.002

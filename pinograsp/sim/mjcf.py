@@ -46,6 +46,9 @@ class SceneSettings:
         default_stiffness: [N m/rad] gain of a joint a mapping leaves out.
         damping_ratio: actuator damping kv = damping_ratio * kp [N m s/rad].
         friction: sliding friction coefficient of hand-object contacts.
+        torsional_friction: [m] torsional friction of those contacts (the soft-finger model's
+            gamma: |moment about the normal| <= gamma * normal force); 0 gives MuJoCo's
+            point contact with friction (condim 3), > 0 condim 4.
         object_mass: [kg] the object's mass (uniform density).
         timestep: [s] simulation step.
         impratio: MuJoCo's frictional-to-normal impedance ratio (elliptic cones).
@@ -59,6 +62,7 @@ class SceneSettings:
     default_stiffness: float = 40.0
     damping_ratio: float = 0.05
     friction: float = DEFAULT_MU
+    torsional_friction: float = 0.0
     object_mass: float = 0.1
     timestep: float = 0.001
     impratio: float = 10.0
@@ -338,8 +342,9 @@ def build_scene(
             meshname=f"object_piece_{k}",
         )
         g.contype, g.conaffinity = _OBJECT_BITS, _HAND_BITS
-        g.condim = 3
-        g.friction = [settings.friction, 0.0, 0.0]
+        # the object's geoms have priority, so their condim and friction are the contact's
+        g.condim = 4 if settings.torsional_friction > 0 else 3
+        g.friction = [settings.friction, settings.torsional_friction, 0.0]
         g.priority = 1  # the object's friction and softness are the contact's
         g.solref = list(settings.contact_solref)
         g.solimp = list(settings.contact_solimp) + [0.5, 2.0]
