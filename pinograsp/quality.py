@@ -84,13 +84,21 @@ def wrench_hull(W: np.ndarray, what: str = "epsilon"):
 
 
 def epsilon_of_wrenches(W: np.ndarray) -> float:
-    """Largest origin-centred ball radius inside conv(W), W (n, 6); 0 if the origin is not inside."""
-    hull = wrench_hull(W, "epsilon")
+    """Largest origin-centred ball radius inside conv(W), W (n, 6); 0 if the origin is not inside.
+
+    The hull is built of W / max|W| and its epsilon scaled back (epsilon is homogeneous of degree
+    1): qhull's joggle is absolute, ~1e-11, so a wrench set of magnitude 1e-12 would otherwise get
+    an epsilon that is mostly joggle.
+    """
+    W = np.asarray(W, dtype=float)
+    scale = float(np.abs(W).max(initial=0.0)) if np.isfinite(W).all() else 1.0
+    scale = scale if scale > 0 else 1.0
+    hull = wrench_hull(W / scale, "epsilon")
     if hull is None:
         return 0.0
     # facets: unit normal . x + offset <= 0 inside; the origin is strictly inside iff offsets < 0
     worst = float(hull.equations[:, -1].max())
-    return -worst if worst < 0 else 0.0
+    return -worst * scale if worst < 0 else 0.0
 
 
 #: default force-closure tolerance, relative to the largest primitive wrench norm

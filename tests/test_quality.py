@@ -298,6 +298,7 @@ def _random_wrench_set(rng: np.random.Generator) -> np.ndarray:
 def _fuzz_epsilon(count: int) -> None:
     import warnings
 
+    from pinograsp.closest_facet import epsilons
     from pinograsp.quality import (
         DegenerateWrenchWarning,
         epsilon_of_wrenches,
@@ -314,15 +315,21 @@ def _fuzz_epsilon(count: int) -> None:
             assert np.isfinite(eps) and eps >= 0.0
             assert 0.0 <= force_closure_epsilon(W) <= eps
             positive += eps > 0
+            # the evaluator's default solver (expanding polytope, qhull where it cannot decide)
+            scale = float(np.abs(W).max(initial=0.0))
+            assert abs(epsilons(W[None])[0] - eps) <= 1e-9 * max(scale, 1e-300)
     assert positive > 0
     with pytest.raises(QualityInputError, match="NaN"):
         epsilon_of_wrenches(np.full((8, 6), np.nan))
     with pytest.raises(QualityInputError, match=r"shape \(n, 6\)"):
         epsilon_of_wrenches(np.ones((8, 3)))
+    with pytest.raises(QualityInputError, match="NaN"):
+        epsilons(np.full((1, 8, 6), np.nan))
 
 
 def test_epsilon_fuzz():
-    """3,000 wrench sets of every awkward kind through epsilon: a finite value >= 0, always."""
+    """3,000 wrench sets of every awkward kind through epsilon (qhull and the expanding polytope,
+    which agree to 1e-9 of the largest wrench component): a finite value >= 0, always."""
     _fuzz_epsilon(3_000)
 
 
