@@ -113,6 +113,12 @@ class ContactConfig(ConfigSection):
             parameters["torsion"] = self.torsion
         return parameters
 
+    def make_model(self):
+        """The :class:`~pinograsp.contact_models.ContactModel` this section describes."""
+        from .contact_models import make_contact_model
+
+        return make_contact_model(self.model, **self.model_parameters())
+
 
 class ObjectiveConfig(ConfigSection):
     """Q: a preset ``kind`` or ``terms: {name: weight}`` (``docs/quality.md``)."""

@@ -54,9 +54,7 @@ def load_hand_and_object(
 
 def contact_model_from_config(config: RunConfig):
     """The :class:`~pinograsp.contact_models.ContactModel` of ``config.contact``."""
-    from .contact_models import make_contact_model
-
-    return make_contact_model(config.contact.model, **config.contact.model_parameters())
+    return config.contact.make_model()
 
 
 def check_force_closure_possible(config: RunConfig, hand: Hand) -> None:

@@ -109,6 +109,12 @@ class ContactModel(ABC):
                 rows.append(ca.horzcat(f.T, tau.T))
         return ca.vertcat(*rows)
 
+    def simulated_torsional_friction(self) -> float:
+        """[m] the torsional friction the MuJoCo validation gives these contacts (0: point
+        contacts with friction, condim 3; > 0: condim 4). A model MuJoCo cannot express
+        should raise :class:`~pinograsp.errors.PinograspError` here."""
+        return 0.0
+
     def describe(self) -> dict:
         """The model's parameters, as written to result.json."""
         from dataclasses import asdict

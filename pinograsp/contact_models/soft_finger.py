@@ -38,6 +38,9 @@ class SoftFingerContact(ContactModel):
         if not (np.isfinite(self.torsion) and self.torsion >= 0):
             raise QualityInputError(f"torsion must be a finite number >= 0 [m], got {self.torsion}")
 
+    def simulated_torsional_friction(self) -> float:
+        return float(self.torsion)
+
     def generators(self) -> np.ndarray:
         c, s = self._angles()
         if self.torsion == 0:

@@ -98,9 +98,7 @@ def settings_from_config(config) -> ValidatorSettings:
             default_stiffness=sq.default_stiffness,
             damping_ratio=v.damping_ratio,
             friction=config.contact.mu if v.friction is None else v.friction,
-            torsional_friction=(
-                config.contact.torsion if config.contact.model == "soft_finger" else 0.0
-            ),
+            torsional_friction=config.contact.make_model().simulated_torsional_friction(),
             object_mass=v.object_mass,
             timestep=v.timestep,
             contact_solref=tuple(v.contact_solref),
