@@ -23,6 +23,7 @@ import coal
 import numpy as np
 import trimesh
 
+from . import mesh_distance
 from .builtin_objects import GENERATORS
 from .errors import InvalidInputError, MeshError, MissingFileError, UnknownNameError
 from .resources import objects_dir
@@ -100,11 +101,6 @@ class GraspObject:
         self.vertices = np.asarray(mesh.vertices, dtype=float)
         self.faces = np.asarray(mesh.faces, dtype=np.int64)
         self.is_closed = bool(mesh.is_watertight and mesh.is_winding_consistent)
-        self._request = coal.DistanceRequest()
-        self._result = coal.DistanceResult()
-        self._identity = coal.Transform3s()
-        self._point = coal.Sphere(0.0)
-        self._query_tf = coal.Transform3s()
 
     def __repr__(self) -> str:
         return (
@@ -142,6 +138,11 @@ class GraspObject:
     def torque_scale(self) -> float:
         """The default torque scale L [m] (GraspIt!'s convention: :attr:`max_radius`)."""
         return self.max_radius
+
+    @cached_property
+    def triangle_tree(self) -> mesh_distance.TriangleTree:
+        """The compiled closest-point query's AABB tree (:mod:`pinograsp.mesh_distance`)."""
+        return mesh_distance.build_tree(self.vertices, self.faces)
 
     @cached_property
     def bvh(self) -> coal.BVHModelOBBRSS:
@@ -213,24 +214,8 @@ class GraspObject:
         x = np.atleast_2d(np.asarray(points, dtype=float))
         if x.shape[-1] != 3 or not np.all(np.isfinite(x)):
             raise InvalidInputError(f"points must be finite with shape (N, 3), got {x.shape}")
-        closest = np.empty_like(x)
-        faces = np.empty(len(x), dtype=np.int64)
-        dist = np.empty(len(x))
-        bvh, eye, req, res, point = (
-            self.bvh,
-            self._identity,
-            self._request,
-            self._result,
-            self._point,
-        )
-        tf = self._query_tf
-        for i, xi in enumerate(x):
-            tf.setTranslation(xi)
-            res.clear()  # DistanceResult keeps the smaller of the old and the new distance
-            dist[i] = coal.distance(bvh, eye, point, tf, req, res)
-            closest[i] = res.getNearestPoint1()
-            faces[i] = res.b1
-        return SurfacePoints(closest, self.face_normals[faces], faces), np.maximum(dist, 0.0)
+        closest, dist, faces = mesh_distance.closest_points(self.triangle_tree, x)
+        return SurfacePoints(closest, self.face_normals[faces], faces), dist
 
     def _pseudo_normals(
         self, closest: np.ndarray, faces: np.ndarray, tol: float = 1e-7
