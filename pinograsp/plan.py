@@ -26,6 +26,9 @@ See ``docs/validation.md``.
 
 from __future__ import annotations
 
+import os
+import sys
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -266,18 +269,82 @@ def squeeze_shortfall(problem: SqueezeProblem | None) -> float:
         return float("inf")
     n = problem.A_ub.shape[1]
     slack = -problem.cone_rows.astype(float)[:, None]
-    res = linprog(
-        np.concatenate([np.zeros(n), [1.0]]),
-        A_ub=np.hstack([problem.A_ub, slack]),
-        b_ub=problem.b_ub - problem.t_max * problem.B_ub,
-        A_eq=np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))]),
-        b_eq=np.zeros(len(problem.A_eq)),
-        bounds=[(None, None)] * n + [(0.0, None)],
-        method="highs",
+    A_ub = np.hstack([problem.A_ub, slack])
+    A_eq = np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))])
+    x = _solve_lp(
+        cost=np.concatenate([np.zeros(n), [1.0]]),
+        A=np.vstack([A_ub, A_eq]),
+        row_lower=np.concatenate([np.full(len(A_ub), -np.inf), np.zeros(len(A_eq))]),
+        row_upper=np.concatenate([problem.b_ub - problem.t_max * problem.B_ub, np.zeros(len(A_eq))]),
+        col_lower=np.concatenate([np.full(n, -np.inf), [0.0]]),
     )
-    if res.status != 0:
+    if x is None:
         return float("inf")
-    return float(max(res.x[-1], 0.0) + (1.0 - problem.t_max) * problem.test_force)
+    return float(max(x[-1], 0.0) + (1.0 - problem.t_max) * problem.test_force)
+
+
+_highs = threading.local()
+
+
+def _quiet_highs():
+    """A ``highspy.Highs`` without output. Its constructor prints a banner on the C level's
+    standard output whatever the options (highspy 1.16), so that file descriptor points at
+    /dev/null while it runs (once a thread)."""
+    import highspy
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            h = highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")
+    return h
+
+
+def _solve_lp(
+    cost: np.ndarray,
+    A: np.ndarray,
+    row_lower: np.ndarray,
+    row_upper: np.ndarray,
+    col_lower: np.ndarray,
+) -> np.ndarray | None:
+    """min cost . x s.t. row_lower <= A x <= row_upper, x >= col_lower: the optimal x, or None.
+
+    HiGHS through ``highspy``, one solver a thread, presolve off: the shortfall LP (16 columns,
+    ~320 dense rows) is solved for every force-closure candidate, and there scipy's ``linprog``
+    (the same HiGHS, behind its input checks and presolve) takes 2.2 ms against 0.65 ms
+    (``benchmarks/bench_squeeze.py``).
+    """
+    import highspy
+
+    h = getattr(_highs, "solver", None)
+    if h is None:
+        h = _highs.solver = _quiet_highs()
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
+    lp.col_cost_ = cost
+    lp.col_lower_ = np.where(np.isfinite(col_lower), col_lower, -inf)
+    lp.col_upper_ = np.full(A.shape[1], inf)
+    lp.row_lower_ = np.where(np.isfinite(row_lower), row_lower, -inf)
+    lp.row_upper_ = np.where(np.isfinite(row_upper), row_upper, inf)
+    columns = np.ascontiguousarray(A.T)
+    nonzero = columns != 0
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(nonzero.sum(axis=1))]).astype(np.int32)
+    lp.a_matrix_.index_ = np.nonzero(nonzero)[1].astype(np.int32)
+    lp.a_matrix_.value_ = columns[nonzero]
+    h.clearModel()
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None
+    return np.asarray(h.getSolution().col_value, float)
 
 
 def least_squeeze(problem: SqueezeProblem | None) -> tuple[np.ndarray, np.ndarray] | None:

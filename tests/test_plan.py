@@ -144,3 +144,29 @@ def test_pyramid_faces_bound_the_friction_pyramid():
         values = np.einsum("fij,fkj->fik", faces, edges)  # face i at edge k
         assert values.min() >= -1e-12
         assert np.all((np.abs(values) < 1e-12).sum(axis=1) == 2)
+
+
+def test_the_lp_solver_finds_known_optima_and_reports_failures():
+    """_solve_lp (highspy, the shortfall's solver): min x + 2y s.t. x + y >= 1, x - y <= 0.5,
+    y <= 3, x, y >= 0 is optimal at (0.75, 0.25) (cost 1.25: y is dearer, so y as small as
+    x <= 0.5 + y allows); an infeasible and an unbounded programme give None."""
+    from pinograsp.plan import _solve_lp
+
+    A = np.array([[1.0, 1.0], [1.0, -1.0], [0.0, 1.0]])
+    x = _solve_lp(
+        cost=np.array([1.0, 2.0]),
+        A=A,
+        row_lower=np.array([1.0, -np.inf, -np.inf]),
+        row_upper=np.array([np.inf, 0.5, 3.0]),
+        col_lower=np.zeros(2),
+    )
+    np.testing.assert_allclose(x, [0.75, 0.25], atol=1e-9)
+    infeasible = _solve_lp(
+        np.array([1.0, 2.0]), A, np.array([1.0, -np.inf, -np.inf]),
+        np.array([np.inf, 0.5, -1.0]), np.zeros(2),
+    )
+    assert infeasible is None
+    unbounded = _solve_lp(
+        np.array([-1.0, 0.0]), A[:1], np.array([1.0]), np.array([np.inf]), np.zeros(2)
+    )
+    assert unbounded is None
