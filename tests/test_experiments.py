@@ -236,7 +236,7 @@ def test_hands_and_objects_commands(capsys):
     assert "parallelepiped   1880 triangles" in out and "duck" in out
 
 
-@pytest.mark.parametrize("method", ["hybrid", "pswarm_hybrid"])
+@pytest.mark.parametrize("method", ["hybrid", "pswarm_hybrid", "cmaes_hybrid"])
 def test_hybrid_run_refines_within_the_budget(tmp_path, method):
     out = tmp_path / method
     code = run_set(
@@ -252,7 +252,8 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
     r = json.loads((out / "result.json").read_text())
     info = r["optimizer_info"]
     assert r["method"] == method and r["evaluations"] <= 300
-    assert info["pso_evaluations"] == 300 - 1 * (3 + 1)
+    key = "cmaes_evaluations" if method == "cmaes_hybrid" else "pso_evaluations"
+    assert info[key] == 300 - 1 * (3 + 1)
     assert ("polls" in info) == (method == "pswarm_hybrid")  # the global stage's own record
     assert len(info["refinements"]) == 1
     ref = info["refinements"][0]

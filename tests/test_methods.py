@@ -14,10 +14,12 @@ def sphere(X):
 
 
 def test_registry_lists_the_methods():
-    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes"}
-    with pytest.raises(UnknownNameError, match="cmaes, hybrid, memetic, pso, pswarm, pswarm_hybrid"):
+    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid"}
+    with pytest.raises(UnknownNameError, match="cmaes, cmaes_hybrid, hybrid, memetic, pso, pswarm, pswarm_hybrid"):
         get_method("annealing")
-    assert {n for n, m in METHODS.items() if m.refines} == {"hybrid", "pswarm_hybrid", "memetic"}
+    assert {n for n, m in METHODS.items() if m.refines} == {
+        "hybrid", "pswarm_hybrid", "memetic", "cmaes_hybrid"
+    }
 
 
 def test_budget_rules_in_one_place():
@@ -119,3 +121,24 @@ def test_cmaes_ctrl_c_returns_the_best_so_far():
     problem = BoxProblem(-np.ones(2), np.ones(2), f, budget=1000)
     r = run_method(problem, settings, np.random.default_rng(0))
     assert r.status == "interrupted" and r.evaluations == 32 and np.isfinite(r.quality)
+
+
+def test_cmaes_keeps_its_best_candidates_for_a_refinement_within_its_budget():
+    """run_cmaes on a budget below the problem's stops there (cmaes_hybrid gives the rest to
+    IPOPT) and returns the best candidates it scored, best first, the best being its result."""
+    from pinograsp.methods.cmaes import ARCHIVE_SIZE, run_cmaes
+
+    calls = []
+
+    def f(X):
+        calls.append(len(X))
+        return _shifted_sphere(X)
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=400, swarm_size=10)
+    problem = BoxProblem(-np.ones(3), np.ones(3), f, budget=400, seeds=np.zeros((1, 3)))
+    r = run_cmaes(problem, settings, np.random.default_rng(2), 250, "cmaes_hybrid")
+    assert sum(calls) == r.evaluations == 250 and r.method == "cmaes_hybrid"
+    assert r.swarm_x.shape == (ARCHIVE_SIZE, 3)
+    assert np.all(np.diff(r.swarm_quality) <= 0)
+    np.testing.assert_allclose(_shifted_sphere(r.swarm_x), r.swarm_quality)
+    assert r.swarm_quality[0] == r.quality and np.allclose(r.swarm_x[0], r.x)

@@ -16,7 +16,7 @@ from ..errors import ConfigError, UnknownNameError
 from .cmaes import cmaes
 from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
-from .refine import hybrid, pswarm_hybrid
+from .refine import cmaes_hybrid, hybrid, pswarm_hybrid
 from .swarm import memetic, pso, pswarm
 
 
@@ -65,6 +65,13 @@ METHODS: dict[str, Method] = {
             refines=True,
         ),
         Method("cmaes", cmaes, "CMA-ES (the cma package) with IPOP restarts: an external baseline"),
+        Method(
+            "cmaes_hybrid",
+            cmaes_hybrid,
+            "CMA-ES, then IPOPT from the best distinct candidates it scored",
+            reserve=refinement_reserve,
+            refines=True,
+        ),
     )
 }
 

@@ -1,6 +1,7 @@
 """The hybrid methods: a swarm, then IPOPT from its best distinct particles (``docs/refinement.md``).
 
-``hybrid`` = ``pso`` then refinements; ``pswarm_hybrid`` = ``pswarm`` then refinements. The
+``hybrid`` = ``pso`` then refinements; ``pswarm_hybrid`` = ``pswarm`` then refinements;
+``cmaes_hybrid`` = ``cmaes`` then refinements. The
 refinements' exact re-scorings come out of the same budget: the swarm gets
 ``budget - refine_starts * (refine_rounds + 1)``.
 """
@@ -12,6 +13,7 @@ import time
 import numpy as np
 
 from ..optimizers import HistoryPoint, OptimizationResult
+from .cmaes import run_cmaes
 from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
 from .swarm import pattern_settings, swarm
@@ -21,9 +23,14 @@ DISTINCT_FRACTION = 0.02
 
 
 def refine_swarm(
-    problem: BoxProblem, result: OptimizationResult, settings, method: str
+    problem: BoxProblem,
+    result: OptimizationResult,
+    settings,
+    method: str,
+    search_key: str = "pso_evaluations",
 ) -> OptimizationResult:
-    """IPOPT from the best distinct feasible particles of a finished swarm."""
+    """IPOPT from the best distinct feasible particles of a finished swarm (or candidates of a
+    finished search); ``info[search_key]`` records the evaluations before the refinements."""
     ev = problem.evaluator
     refiner = make_refiner(ev, settings)
     start = problem.start_time if problem.start_time is not None else time.perf_counter()
@@ -64,7 +71,7 @@ def refine_swarm(
         if out.result.quality > best_q:
             best_x, best_q = out.x, out.result.quality
         history.append(HistoryPoint(evaluations, time.perf_counter() - start, best_q))
-    info = dict(result.info, pso_evaluations=result.evaluations, refinements=records)
+    info = dict(result.info, **{search_key: result.evaluations}, refinements=records)
     return OptimizationResult(
         x=best_x,
         quality=best_q,
@@ -95,3 +102,14 @@ def pswarm_hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> Op
     return _then_refine(
         problem, settings, rng, "pswarm_hybrid", pattern_search=pattern_settings(settings)
     )
+
+
+def cmaes_hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
+    """CMA-ES (``cmaes``), then IPOPT from the ``refine_starts`` best distinct candidates it
+    scored."""
+    make_refiner(problem.evaluator, settings)  # refuses now, before the search runs
+    budget = problem.budget - refinement_reserve(settings)
+    result = run_cmaes(problem, settings, rng, budget, "cmaes_hybrid")
+    if result.status != "completed":
+        return result
+    return refine_swarm(problem, result, settings, "cmaes_hybrid", "cmaes_evaluations")
