@@ -253,7 +253,7 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
     info = r["optimizer_info"]
     assert r["method"] == method and r["evaluations"] <= 300
     key = "cmaes_evaluations" if method == "cmaes_hybrid" else "pso_evaluations"
-    assert info[key] == 300 - 1 * (3 + 1)
+    assert info[key] == 300 - 1 * (3 + 1)  # cmaes_hybrid: the seed grasp's one evaluation in it
     assert ("polls" in info) == (method == "pswarm_hybrid")  # the global stage's own record
     assert len(info["refinements"]) == 1
     ref = info["refinements"][0]

@@ -9,6 +9,7 @@ refinements' exact re-scorings come out of the same budget: the swarm gets
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -109,7 +110,24 @@ def cmaes_hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> Opt
     scored."""
     make_refiner(problem.evaluator, settings)  # refuses now, before the search runs
     budget = problem.budget - refinement_reserve(settings)
+    seed_x = seed_q = None
+    if problem.seeds is not None:  # the seed grasp is a start too (one evaluation of the budget)
+        seed_x = np.asarray(problem.seeds[:1], float)
+        seed_q = np.asarray(problem.objective(seed_x), float)
+        budget -= 1
     result = run_cmaes(problem, settings, rng, budget, "cmaes_hybrid")
+    if seed_x is not None:
+        quality = np.concatenate([seed_q, result.swarm_quality])
+        order = np.argsort(-quality, kind="stable")
+        best = result if result.quality >= seed_q[0] else None
+        result = replace(
+            result,
+            evaluations=result.evaluations + 1,
+            swarm_x=np.vstack([seed_x, result.swarm_x])[order],
+            swarm_quality=quality[order],
+            x=result.x if best else seed_x[0],
+            quality=result.quality if best else float(seed_q[0]),
+        )
     if result.status != "completed":
         return result
     return refine_swarm(problem, result, settings, "cmaes_hybrid", "cmaes_evaluations")
