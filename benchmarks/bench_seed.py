@@ -1,6 +1,6 @@
 """Evaluations and time of the seed-grasp search (prints figures; not a test).
 
-    python benchmarks/bench_seed.py [--seeds 20] [--hands dlr_hit2 allegro_right]
+    python benchmarks/bench_seed.py [--seeds 20] [--first-seed 0] [--hands dlr_hit2 allegro_right]
         [--objects parallelepiped duck] [--method approach]
 
 For each hand and object, the default configuration's seed search (approach and close, unless
@@ -23,6 +23,7 @@ from pinograsp.setup import build_setup
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + seeds - 1")
     parser.add_argument("--hands", nargs="+", default=["dlr_hit2", "allegro_right"])
     parser.add_argument("--objects", nargs="+", default=["parallelepiped", "duck"])
     parser.add_argument("--method", default="approach", choices=["approach", "random"])
@@ -33,7 +34,7 @@ def main() -> None:
             config = validate_run_config({"hand": {"name": hand}, "object": {"name": obj}})
             setup = build_setup(config)
             spent, times, found = [], [], 0
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 start = time.perf_counter()
                 try:
                     s = find_seed_grasp(
