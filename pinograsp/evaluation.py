@@ -416,6 +416,10 @@ class GraspEvaluator:
         """Score one candidate (n,) with the full explanation."""
         return self._run(np.atleast_2d(x), details=True)[0]  # type: ignore[index]
 
+    def evaluate_many(self, X: np.ndarray) -> list[EvaluationResult]:
+        """Score N candidates (N, n) at once, each with the full explanation."""
+        return self._run(np.atleast_2d(X), details=True)  # type: ignore[return-value]
+
     def _run(self, X: np.ndarray, details: bool, stop_early: bool = False):
         t0 = time.perf_counter()
         hand, F, r = self.hand, self.n_fingers, self.hand.fingertip_radius

@@ -101,6 +101,9 @@ class GraspObject:
         self.vertices = np.asarray(mesh.vertices, dtype=float)
         self.faces = np.asarray(mesh.faces, dtype=np.int64)
         self.is_closed = bool(mesh.is_watertight and mesh.is_winding_consistent)
+        #: ``"tree"`` (the compiled query, :mod:`pinograsp.mesh_distance`) or ``"coal"`` (the
+        #: reference, one coal query a point)
+        self.closest_point_backend = "tree"
 
     def __repr__(self) -> str:
         return (
@@ -214,8 +217,33 @@ class GraspObject:
         x = np.atleast_2d(np.asarray(points, dtype=float))
         if x.shape[-1] != 3 or not np.all(np.isfinite(x)):
             raise InvalidInputError(f"points must be finite with shape (N, 3), got {x.shape}")
-        closest, dist, faces = mesh_distance.closest_points(self.triangle_tree, x)
+        if self.closest_point_backend == "tree":
+            closest, dist, faces = mesh_distance.closest_points(self.triangle_tree, x)
+        elif self.closest_point_backend == "coal":
+            closest, dist, faces = self._coal_closest_points(x)
+        else:
+            raise InvalidInputError(
+                f"unknown closest-point backend {self.closest_point_backend!r}; available: "
+                "tree, coal"
+            )
         return SurfacePoints(closest, self.face_normals[faces], faces), dist
+
+    def _coal_closest_points(self, x: np.ndarray):
+        """The reference answer: one coal distance query a point (9 µs each)."""
+        closest, faces, dist = np.empty_like(x), np.empty(len(x), dtype=np.int64), np.empty(len(x))
+        request, result, sphere, eye = (
+            coal.DistanceRequest(),
+            coal.DistanceResult(),
+            coal.Sphere(0.0),
+            coal.Transform3s(),
+        )
+        for i, xi in enumerate(x):
+            result.clear()  # a DistanceResult keeps the smaller of the old and the new distance
+            tf = coal.Transform3s(np.eye(3), xi)
+            dist[i] = max(coal.distance(self.bvh, eye, sphere, tf, request, result), 0.0)
+            closest[i] = result.getNearestPoint1()
+            faces[i] = result.b1
+        return closest, dist, faces
 
     def _pseudo_normals(
         self, closest: np.ndarray, faces: np.ndarray, tol: float = 1e-7

@@ -257,7 +257,12 @@ def squeeze_problem(
     )
 
 
-def squeeze_shortfall(problem: SqueezeProblem | None) -> float:
+#: LP solvers of :func:`squeeze_shortfall`: highspy (the evaluator's) or scipy's linprog (the
+#: reference it was checked against, ``benchmarks/bench_squeeze.py``)
+LP_SOLVERS = ("highspy", "scipy")
+
+
+def squeeze_shortfall(problem: SqueezeProblem | None, solver: str = "highspy") -> float:
     """[N] how far the best forces stay outside the friction cones (0: the grasp has a squeeze).
 
     A phase-1 programme: min sigma >= 0 such that every cone row holds up to sigma, with the
@@ -265,6 +270,8 @@ def squeeze_shortfall(problem: SqueezeProblem | None) -> float:
     too far is checked at the share t_max of the loads it may take, and (1 - t_max) times the
     test force is added. ``inf`` when no forces meet even the exact rows (or no response).
     """
+    if solver not in LP_SOLVERS:
+        raise PinograspError(f"unknown LP solver {solver!r}; available: {', '.join(LP_SOLVERS)}")
     if problem is None:
         return float("inf")
     n = problem.A_ub.shape[1]
@@ -272,12 +279,14 @@ def squeeze_shortfall(problem: SqueezeProblem | None) -> float:
     A_ub = np.hstack([problem.A_ub, slack])
     A_eq = np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))])
     x = _solve_lp(
-        cost=np.concatenate([np.zeros(n), [1.0]]),
-        A=np.vstack([A_ub, A_eq]),
-        row_lower=np.concatenate([np.full(len(A_ub), -np.inf), np.zeros(len(A_eq))]),
-        row_upper=np.concatenate([problem.b_ub - problem.t_max * problem.B_ub, np.zeros(len(A_eq))]),
-        col_lower=np.concatenate([np.full(n, -np.inf), [0.0]]),
-    )
+            cost=np.concatenate([np.zeros(n), [1.0]]),
+            A=np.vstack([A_ub, A_eq]),
+            row_lower=np.concatenate([np.full(len(A_ub), -np.inf), np.zeros(len(A_eq))]),
+            row_upper=np.concatenate(
+                [problem.b_ub - problem.t_max * problem.B_ub, np.zeros(len(A_eq))]
+            ),
+            col_lower=np.concatenate([np.full(n, -np.inf), [0.0]]),
+        )
     if x is None:
         return float("inf")
     return float(max(x[-1], 0.0) + (1.0 - problem.t_max) * problem.test_force)
@@ -391,6 +400,7 @@ class GraspPlanner:
                 f"stiffness must hold {hand.model.nv} positive values, got {self.stiffness}"
             )
         self.settings = settings or SqueezeSettings()
+        self.lp_solver = "highspy"
         self.effort = np.where(
             np.asarray(hand.model.effortLimit) > 0, np.asarray(hand.model.effortLimit), np.inf
         )
@@ -414,8 +424,9 @@ class GraspPlanner:
         )
 
     def shortfall(self, q, points, normals, J) -> float:
-        """:func:`squeeze_shortfall` [N] of a grasp (0: it has a squeeze)."""
-        return squeeze_shortfall(self.problem(q, points, normals, J))
+        """:func:`squeeze_shortfall` [N] of a grasp (0: it has a squeeze), with the planner's
+        ``lp_solver`` (one of :data:`LP_SOLVERS`)."""
+        return squeeze_shortfall(self.problem(q, points, normals, J), self.lp_solver)
 
     def squeeze(
         self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray

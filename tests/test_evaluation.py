@@ -201,3 +201,50 @@ def test_capsule_and_sphere_pair_distances_equal_coal():
     ours, theirs = np.array(ours), np.array(theirs)
     assert (ours < 0).sum() > 50 and (ours > 0).sum() > 50
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["parallelepiped", "duck"])
+def test_the_fast_path_equals_the_reference_path(name):
+    """The shipped evaluator (compiled closest points, highspy, expanding polytope) and the
+    reference one (coal point queries, scipy's linprog, qhull) agree on 252 candidates around the
+    best-known grasp: the same feasibility and violations (kind, where, size), epsilon and Q to
+    1e-9, n_c exactly (``tools/evaluator_equality.py`` runs 10,000)."""
+    from pinograsp.best_known import load_best_known
+    from pinograsp.config import validate_run_config
+    from pinograsp.setup import build_setup
+
+    fast = build_setup(validate_run_config({"object": {"name": name}})).evaluator
+    ref = build_setup(
+        validate_run_config({"object": {"name": name}, "objective": {"epsilon_solver": "qhull"}})
+    ).evaluator
+    ref.object.closest_point_backend = "coal"
+    ref.planner.lp_solver = "scipy"
+    x0 = np.array(load_best_known("dlr_hit2", name).feasible["x"])
+    rng = np.random.default_rng(1)
+    span = fast.upper - fast.lower
+    scales = 10.0 ** rng.uniform(-4, -2, size=(252, 1))
+    X = np.clip(x0 + rng.normal(size=(252, len(x0))) * scales * span, fast.lower, fast.upper)
+    a, b = fast.evaluate_many(X), ref.evaluate_many(X)
+    assert sum(r.feasible for r in a) >= 20  # the squeeze and epsilon are reached
+    assert sum(not r.feasible for r in a) >= 20
+    for u, v in zip(a, b, strict=True):
+        assert u.feasible == v.feasible
+        assert sorted((w.kind, w.where, w.size) for w in u.violations) == sorted(
+            (w.kind, w.where, w.size) for w in v.violations
+        )
+        assert abs(u.epsilon - v.epsilon) < 1e-9 and abs(u.quality - v.quality) < 1e-9
+        assert u.condition_number == v.condition_number
+    fast.close()
+    ref.close()
+
+
+def test_unknown_backends_are_refused():
+    from pinograsp.errors import InvalidInputError, PinograspError
+    from pinograsp.plan import squeeze_shortfall
+
+    with pytest.raises(PinograspError, match="unknown LP solver 'glpk'; available: highspy, scipy"):
+        squeeze_shortfall(None, "glpk")
+    obj = load_object("parallelepiped")
+    obj.closest_point_backend = "bvh"
+    with pytest.raises(InvalidInputError, match="unknown closest-point backend 'bvh'"):
+        obj.closest_points(np.zeros((1, 3)))
