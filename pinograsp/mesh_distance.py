@@ -185,40 +185,10 @@ def closest_points_into(
     stack = np.empty(128, dtype=np.int64)
     q = np.empty(3)
     for i in range(points.shape[0]):
-        p = points[i]
-        best = np.inf
-        best_face = -1
-        b0 = b1 = b2 = 0.0
-        stack[0] = 0
-        top = 1
-        while top > 0:
-            top -= 1
-            node = stack[top]
-            if _box_distance2(p, lower[node], upper[node]) >= best:
-                continue
-            n = count[node]
-            if n > 0:
-                for t in range(start[node], start[node] + n):
-                    _closest_on_triangle(p, triangles[t, 0], triangles[t, 1], triangles[t, 2], q)
-                    d2 = (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2
-                    if d2 < best:
-                        best, best_face = d2, faces[t]
-                        b0, b1, b2 = q[0], q[1], q[2]
-                continue
-            a, b = left[node], right[node]
-            da = _box_distance2(p, lower[a], upper[a])
-            db = _box_distance2(p, lower[b], upper[b])
-            if da > db:  # the nearer child on top: searched first
-                a, b, da, db = b, a, db, da
-            if db < best:
-                stack[top] = b
-                top += 1
-            if da < best:
-                stack[top] = a
-                top += 1
-        closest[i, 0], closest[i, 1], closest[i, 2] = b0, b1, b2
-        distance[i] = np.sqrt(best)
-        face[i] = best_face
+        distance[i], face[i] = _closest_one(
+            points[i], triangles, faces, lower, upper, left, right, start, count, stack, q,
+            closest[i],
+        )
 
 
 def closest_points(tree: TriangleTree, points: np.ndarray):
@@ -242,3 +212,141 @@ def closest_points(tree: TriangleTree, points: np.ndarray):
         face,
     )
     return closest, distance, face
+
+
+# ---------------------------------------------------------------- signed distances, segments
+@nb.njit(cache=True)
+def _closest_one(p, triangles, faces, lower, upper, left, right, start, count, stack, q, out):
+    """The closest point of one point p into out (3,); returns (distance, face)."""
+    best = np.inf
+    best_face = -1
+    stack[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        if _box_distance2(p, lower[node], upper[node]) >= best:
+            continue
+        n = count[node]
+        if n > 0:
+            for t in range(start[node], start[node] + n):
+                _closest_on_triangle(p, triangles[t, 0], triangles[t, 1], triangles[t, 2], q)
+                d2 = (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (q[2] - p[2]) ** 2
+                if d2 < best:
+                    best, best_face = d2, faces[t]
+                    out[0], out[1], out[2] = q[0], q[1], q[2]
+            continue
+        a, b = left[node], right[node]
+        da = _box_distance2(p, lower[a], upper[a])
+        db = _box_distance2(p, lower[b], upper[b])
+        if da > db:
+            a, b, da, db = b, a, db, da
+        if db < best:
+            stack[top] = b
+            top += 1
+        if da < best:
+            stack[top] = a
+            top += 1
+    return np.sqrt(best), best_face
+
+
+@nb.njit(cache=True)
+def _signed_one(p, tree, pseudo, stack, q, c):
+    """Signed distance of p (negative inside) by the angle-weighted pseudo-normal of the
+    feature nearest it, as :meth:`pinograsp.objects.GraspObject.signed_closest` computes it."""
+    triangles, faces, lower, upper, left, right, start, count = tree
+    mesh_faces, vertices, face_normals, edge_normals, vertex_normals, tol = pseudo
+    dist, f = _closest_one(p, triangles, faces, lower, upper, left, right, start, count, stack, q, c)
+    a, b, cc = vertices[mesh_faces[f, 0]], vertices[mesh_faces[f, 1]], vertices[mesh_faces[f, 2]]
+    v00, v01, v02 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    v10, v11, v12 = cc[0] - a[0], cc[1] - a[1], cc[2] - a[2]
+    v20, v21, v22 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+    d00 = v00 * v00 + v01 * v01 + v02 * v02
+    d01 = v00 * v10 + v01 * v11 + v02 * v12
+    d11 = v10 * v10 + v11 * v11 + v12 * v12
+    d20 = v20 * v00 + v21 * v01 + v22 * v02
+    d21 = v20 * v10 + v21 * v11 + v22 * v12
+    den = d00 * d11 - d01**2
+    b1 = (d11 * d20 - d01 * d21) / den
+    b2 = (d00 * d21 - d01 * d20) / den
+    b0 = 1 - b1 - b2
+    z0, z1, z2 = b0 <= tol, b1 <= tol, b2 <= tol
+    zeros = int(z0) + int(z1) + int(z2)
+    if zeros == 1:  # on the edge opposite the vertex whose coordinate vanishes
+        opposite = 0 if z0 else (1 if z1 else 2)
+        n = edge_normals[f, (opposite + 1) % 3]
+    elif zeros >= 2:  # on a vertex: the largest coordinate's
+        corner = 0
+        if b1 > b0:
+            corner = 1
+        if b2 > max(b0, b1):
+            corner = 2
+        n = vertex_normals[mesh_faces[f, corner]]
+    else:
+        n = face_normals[f]
+    side = (p[0] - c[0]) * n[0] + (p[1] - c[1]) * n[1] + (p[2] - c[2]) * n[2]
+    return -dist if side < 0 else dist
+
+
+@nb.njit(cache=True)
+def signed_distances_into(points, tree, pseudo, out):
+    """Signed distances (N,) of points (N, 3) into out."""
+    stack = np.empty(128, dtype=np.int64)
+    q, c = np.empty(3), np.empty(3)
+    for i in range(points.shape[0]):
+        out[i] = _signed_one(points[i], tree, pseudo, stack, q, c)
+
+
+@nb.njit(cache=True)
+def segments_min_into(p0, p1, thr, length, segments, resolution, exact, tree, pseudo, best):
+    """The branch and bound of :meth:`pinograsp.objects.GraspObject.segments_min_signed_distance`
+    for each segment index in ``segments``, level by level as the numpy version runs it (the
+    same midpoints, so the same minimum), folded into ``best`` (K,)."""
+    triangles, faces, lower, upper, left, right, start, count = tree
+    stack = np.empty(128, dtype=np.int64)
+    q, c, pt = np.empty(3), np.empty(3), np.empty(3)
+    for k in segments:
+        lo, hi = np.zeros(1), np.ones(1)
+        signed = True
+        while len(lo) > 0:
+            m = len(lo)
+            mid = (lo + hi) / 2
+            half = (hi - lo) / 2 * length[k]
+            s = np.empty(m)
+            for j in range(m):
+                for d in range(3):
+                    pt[d] = p0[k, d] + mid[j] * (p1[k, d] - p0[k, d])
+                if signed:
+                    s[j] = _signed_one(pt, tree, pseudo, stack, q, c)
+                else:
+                    s[j] = _closest_one(
+                        pt, triangles, faces, lower, upper, left, right, start, count, stack, q, c
+                    )[0]
+                if s[j] < best[k]:
+                    best[k] = s[j]
+            keep = (s - half < thr[k]) & (half > resolution)
+            if not exact and not best[k] >= thr[k]:
+                keep[:] = False
+            kept = np.flatnonzero(keep)
+            new_lo = np.empty(2 * len(kept))
+            new_hi = np.empty(2 * len(kept))
+            for j in range(len(kept)):
+                i = kept[j]
+                new_lo[j], new_hi[j] = lo[i], mid[i]
+                new_lo[len(kept) + j], new_hi[len(kept) + j] = mid[i], hi[i]
+            lo, hi = new_lo, new_hi
+            signed = exact
+
+
+def tree_arrays(tree: TriangleTree) -> tuple:
+    """The tree as the compiled functions take it."""
+    return (
+        tree.triangles,
+        tree.faces,
+        tree.lower,
+        tree.upper,
+        tree.left,
+        tree.right,
+        tree.start,
+        tree.count,
+    )

@@ -52,6 +52,10 @@ def barycentric(tri: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.column_stack([1 - b1 - b2, b1, b2])
 
 
+#: a barycentric coordinate at or below this puts a closest point on an edge or a vertex
+PSEUDO_NORMAL_TOL = 1e-7
+
+
 class MeshWarning(UserWarning):
     """A mesh was repaired or lacks a property some features need."""
 
@@ -246,7 +250,7 @@ class GraspObject:
         return closest, dist, faces
 
     def _pseudo_normals(
-        self, closest: np.ndarray, faces: np.ndarray, tol: float = 1e-7
+        self, closest: np.ndarray, faces: np.ndarray, tol: float = PSEUDO_NORMAL_TOL
     ) -> np.ndarray:
         """Angle-weighted pseudo-normal of the feature (face, edge or vertex) holding each point."""
         bary = barycentric(self.vertices[self.faces[faces]], closest)
@@ -263,12 +267,32 @@ class GraspObject:
             normals[on_vertex] = self._vertex_pseudo_normals[self.faces[faces[on_vertex], corner]]
         return normals
 
+    @cached_property
+    def _compiled(self) -> tuple[tuple, tuple]:
+        """The tree and the pseudo-normal tables as :mod:`pinograsp.mesh_distance` takes them."""
+        pseudo = (
+            self.faces,
+            self.vertices,
+            np.ascontiguousarray(self.face_normals),
+            np.ascontiguousarray(self._edge_pseudo_normals),
+            np.ascontiguousarray(self._vertex_pseudo_normals),
+            PSEUDO_NORMAL_TOL,
+        )
+        return mesh_distance.tree_arrays(self.triangle_tree), pseudo
+
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance [m] of points (N, 3) to the surface: positive outside, negative inside.
 
         Exact for a closed mesh (for an open one the sign follows the nearest face's side).
         """
-        return self.signed_closest(points)[0]
+        if self.closest_point_backend != "tree":
+            return self.signed_closest(points)[0]
+        x = np.ascontiguousarray(np.atleast_2d(np.asarray(points, dtype=float)))
+        if x.shape[-1] != 3 or not np.all(np.isfinite(x)):
+            raise InvalidInputError(f"points must be finite with shape (N, 3), got {x.shape}")
+        out = np.empty(len(x))
+        mesh_distance.signed_distances_into(x, *self._compiled, out)
+        return out
 
     def signed_closest(self, points: np.ndarray) -> tuple[np.ndarray, SurfacePoints]:
         """:meth:`signed_distance` and :meth:`closest_points` in one query: (N,) and the points."""
@@ -324,6 +348,12 @@ class GraspObject:
         far = bound >= thr
         best[far] = bound[far]
         seg = np.flatnonzero(~far)
+        if self.closest_point_backend == "tree" and len(seg):  # compiled, the same midpoints
+            mesh_distance.segments_min_into(
+                np.ascontiguousarray(p0), np.ascontiguousarray(p1), np.ascontiguousarray(thr),
+                length, seg, float(resolution), bool(exact), *self._compiled, best,
+            )
+            return best
         lo, hi = np.zeros(len(seg)), np.ones(len(seg))
         signed = True
         while len(seg):
