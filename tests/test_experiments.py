@@ -519,3 +519,26 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
                    "--set", "validation.enabled=false") == 0
     assert "read literally" not in capsys.readouterr().out  # the default needs no such note
+
+
+def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
+    results = []
+    for k in range(2):
+        out = tmp_path / f"r{k}"
+        code = run_set(
+            CONFIGS / "default.yaml",
+            out,
+            "optimizer.method=cmaes_hybrid",
+            "optimizer.max_evaluations=300",
+            "optimizer.refine_starts=1",
+            "seed=7",
+            "output.figures=false",
+            "validation.enabled=false",
+        )
+        assert code == 0
+        results.append(json.loads((out / "result.json").read_text()))
+    a, b = results
+    assert a["final"]["x"] == b["final"]["x"] and a["final"]["quality"] == b["final"]["quality"]
+    assert a["optimizer_info"]["refinements"][0]["final_quality"] == (
+        b["optimizer_info"]["refinements"][0]["final_quality"]
+    )
