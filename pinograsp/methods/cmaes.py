@@ -33,69 +33,98 @@ def run_cmaes(
 ) -> OptimizationResult:
     """CMA-ES with IPOP restarts on ``budget`` evaluations; the result's ``swarm_x`` /
     ``swarm_quality`` hold the :data:`ARCHIVE_SIZE` best candidates scored (for a refinement)."""
-    import cma
+    search = CmaesSearch(problem, settings, rng, budget, method)
+    try:
+        search.advance(budget)
+    except KeyboardInterrupt:
+        search.status = "interrupted"
+    return search.snapshot()
 
-    lower, span = problem.lower, problem.span
-    n = len(lower)
-    start = time.perf_counter()
-    t0 = problem.start_time if problem.start_time is not None else start
-    centre = (
-        (np.asarray(problem.seeds[0], float) - lower) / span
-        if problem.seeds is not None
-        else np.full(n, 0.5)
-    )
-    best_u, best_q = np.clip(centre, 0.0, 1.0), -np.inf
-    evaluations, history, restarts = 0, [], 0
-    kept_x, kept_q = np.empty((0, n)), np.empty(0)
-    popsize = int(settings.swarm_size)
-    status = "completed"
 
-    def snapshot() -> OptimizationResult:
+class CmaesSearch:
+    """One CMA-ES search with IPOP restarts that can be advanced budget by budget.
+
+    Args:
+        problem: the box problem (its first seed is the start, else the box's centre).
+        settings: the ``optimizer`` section (``swarm_size``, ``cma_sigma``).
+        rng: seeds ``cma`` at every (re)start.
+        budget: the most evaluations this search may ever get (``cma``'s ``maxfevals``).
+        method: the name in the result.
+        start: (n,) a start other than the problem's seed.
+    """
+
+    def __init__(self, problem, settings, rng, budget: int, method: str, start=None):
+        self.problem, self.settings, self.rng = problem, settings, rng
+        self.budget, self.method = int(budget), method
+        lower, span = problem.lower, problem.span
+        n = len(lower)
+        self.started = time.perf_counter()
+        self.t0 = problem.start_time if problem.start_time is not None else self.started
+        if start is None and problem.seeds is not None:
+            start = problem.seeds[0]
+        centre = (np.asarray(start, float) - lower) / span if start is not None else np.full(n, 0.5)
+        self.best_u, self.best_q = np.clip(centre, 0.0, 1.0), -np.inf
+        self.evaluations, self.history, self.restarts = 0, [], 0
+        self.kept_x, self.kept_q = np.empty((0, n)), np.empty(0)
+        self.popsize = int(settings.swarm_size)
+        self.status = "completed"
+        self.es = None
+
+    def snapshot(self) -> OptimizationResult:
+        lower, span = self.problem.lower, self.problem.span
         return OptimizationResult(
-            x=lower + best_u * span,
-            quality=float(best_q),
-            evaluations=evaluations,
-            wall_time_s=time.perf_counter() - start,
-            status=status,
-            history=list(history),
-            method=method,
-            info={"restarts": restarts, "final_popsize": popsize},
-            swarm_x=lower + kept_x * span,
-            swarm_quality=kept_q.copy(),
+            x=lower + self.best_u * span,
+            quality=float(self.best_q),
+            evaluations=self.evaluations,
+            wall_time_s=time.perf_counter() - self.started,
+            status=self.status,
+            history=list(self.history),
+            method=self.method,
+            info={"restarts": self.restarts, "final_popsize": self.popsize},
+            swarm_x=lower + self.kept_x * span,
+            swarm_quality=self.kept_q.copy(),
         )
 
-    try:
-        while evaluations < budget:
-            options = {
-                "bounds": [0.0, 1.0],
-                "popsize": popsize,
-                "seed": int(rng.integers(1, 2**31 - 1)),
-                "verbose": -9,
-                "maxfevals": budget - evaluations,
-            }
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # cma's notes on its own settings
-                es = cma.CMAEvolutionStrategy(best_u, settings.cma_sigma, options)
-            while evaluations < budget and not es.stop():
+    def advance(self, until: int) -> None:
+        """Spend evaluations until ``until`` in all (at most :attr:`budget`)."""
+        import cma
+
+        problem, lower, span = self.problem, self.problem.lower, self.problem.span
+        until = min(int(until), self.budget)
+        while self.evaluations < until:
+            if self.es is None:
+                options = {
+                    "bounds": [0.0, 1.0],
+                    "popsize": self.popsize,
+                    "seed": int(self.rng.integers(1, 2**31 - 1)),
+                    "verbose": -9,
+                    "maxfevals": self.budget - self.evaluations,
+                }
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # cma's notes on its own settings
+                    self.es = cma.CMAEvolutionStrategy(self.best_u, self.settings.cma_sigma, options)
+            es = self.es
+            while self.evaluations < until and not es.stop():
                 U = np.array(es.ask())
-                U = U[: budget - evaluations]
+                U = U[: until - self.evaluations]
                 q = np.asarray(problem.objective(lower + np.clip(U, 0.0, 1.0) * span), float)
-                evaluations += len(U)
+                self.evaluations += len(U)
                 k = int(np.argmax(q))
-                if q[k] > best_q:
-                    best_q, best_u = float(q[k]), np.clip(U[k], 0.0, 1.0)
-                kept_x = np.vstack([kept_x, np.clip(U, 0.0, 1.0)])
-                kept_q = np.concatenate([kept_q, q])
+                if q[k] > self.best_q:
+                    self.best_q, self.best_u = float(q[k]), np.clip(U[k], 0.0, 1.0)
+                kept_x = np.vstack([self.kept_x, np.clip(U, 0.0, 1.0)])
+                kept_q = np.concatenate([self.kept_q, q])
                 order = np.argsort(-kept_q, kind="stable")[:ARCHIVE_SIZE]
-                kept_x, kept_q = kept_x[order], kept_q[order]
-                history.append(HistoryPoint(evaluations, time.perf_counter() - t0, best_q))
+                self.kept_x, self.kept_q = kept_x[order], kept_q[order]
+                self.history.append(
+                    HistoryPoint(self.evaluations, time.perf_counter() - self.t0, self.best_q)
+                )
                 if len(U) == es.popsize:
                     es.tell(list(U), list(-q))
                 if problem.on_iteration is not None:
-                    problem.on_iteration(snapshot())
-            if evaluations < budget:
-                restarts += 1
-                popsize *= 2
-    except KeyboardInterrupt:
-        status = "interrupted"
-    return snapshot()
+                    problem.on_iteration(self.snapshot())
+            if es.stop():  # converged: IPOP, a new run from the best with twice the population
+                if self.evaluations < self.budget:
+                    self.restarts += 1
+                    self.popsize *= 2
+                self.es = None
