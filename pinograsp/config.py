@@ -278,6 +278,13 @@ class OptimizerConfig(ConfigSection):
     cma_sigma: float = Field(
         0.02, gt=0, le=1, description="cmaes: initial step size (fraction of the box)"
     )
+    race_starts: int = Field(
+        2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"
+    )
+    race_share: float = Field(
+        0.6, gt=0, lt=1, description="cmaes_race: share of the budget split among the searches "
+        "before the best one gets the rest"
+    )
     poll_alpha_start: float = Field(_POLL.alpha_start, gt=0, description="pswarm: first poll step (fraction)")
     poll_expand: float = Field(_POLL.expand, ge=1)
     poll_contract: float = Field(_POLL.contract, gt=0, lt=1)

@@ -40,5 +40,7 @@ def test_every_registry_named_in_the_doors_table_exists():
         assert f"`{name}`" in text
     assert {"point", "soft_finger"} <= set(CONTACT_MODELS)
     assert {"epsilon", "epsilon_linf", "inverse_condition", "isotropy", "volume"} == set(TERMS)
-    assert {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid"} == set(METHODS)
+    assert {
+        "pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid", "cmaes_race"
+    } == set(METHODS)
     assert {"figures", "json", "glb", "obj"} == set(WRITERS)

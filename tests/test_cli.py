@@ -22,7 +22,7 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
         ("contact.num_edges=2", "contact.num_edges: Input should be greater than or equal to 3"),
         ("contact.mu=.inf", "contact.mu: Input should be a finite number"),
         ("optimizer.max_evaluations=10", "max_evaluations = 10 is too small for method 'cmaes'"),
-        ("optimizer.method=annealing", "unknown search method 'annealing'; available: cmaes, cmaes_hybrid, hybrid"),
+        ("optimizer.method=annealing", "unknown search method 'annealing'; available: cmaes, cmaes_hybrid, cmaes_race, hybrid"),
     ],
 )
 def test_bad_values_are_one_line_errors(tmp_path, capsys, assignment, message):

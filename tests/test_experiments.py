@@ -542,3 +542,35 @@ def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
     assert a["optimizer_info"]["refinements"][0]["final_quality"] == (
         b["optimizer_info"]["refinements"][0]["final_quality"]
     )
+
+
+def test_cmaes_race_splits_the_budget_and_gives_the_rest_to_the_leader(tmp_path):
+    """Two searches from distinct seed grasps share 60 % of what the second seed search leaves,
+    the better one gets the rest; every evaluation counts; the same seed gives the same run."""
+    results = []
+    for k in range(2):
+        out = tmp_path / f"r{k}"
+        code = run_set(
+            CONFIGS / "default.yaml",
+            out,
+            "optimizer.method=cmaes_race",
+            "optimizer.max_evaluations=1000",
+            "seed=3",
+            "output.figures=false",
+            "validation.enabled=false",
+        )
+        assert code == 0
+        results.append(json.loads((out / "result.json").read_text()))
+    r = results[0]
+    info = r["optimizer_info"]
+    assert r["method"] == "cmaes_race" and r["evaluations"] == 1000
+    assert info["starts"] == 2 and len(info["seed_evaluations"]) == 1
+    left = 1000 - info["seed_evaluations"][0]
+    share = int(0.6 * left) // 2
+    leader, other = info["leader"], 1 - info["leader"]
+    assert info["search_evaluations"][other] == share
+    assert info["search_evaluations"][leader] == left - share
+    assert info["first_phase_best"][leader] == max(info["first_phase_best"])
+    assert r["final"]["quality"] >= r["initial"]["quality"]
+    assert results[1]["final"]["x"] == r["final"]["x"]
+    assert results[1]["optimizer_info"] == info

@@ -14,8 +14,10 @@ def sphere(X):
 
 
 def test_registry_lists_the_methods():
-    assert set(METHODS) == {"pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid"}
-    with pytest.raises(UnknownNameError, match="cmaes, cmaes_hybrid, hybrid, memetic, pso, pswarm, pswarm_hybrid"):
+    assert set(METHODS) == {
+        "pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid", "cmaes_race"
+    }
+    with pytest.raises(UnknownNameError, match="cmaes, cmaes_hybrid, cmaes_race, hybrid, memetic, pso, pswarm, pswarm_hybrid"):
         get_method("annealing")
     assert {n for n, m in METHODS.items() if m.refines} == {
         "hybrid", "pswarm_hybrid", "memetic", "cmaes_hybrid"

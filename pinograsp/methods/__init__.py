@@ -16,6 +16,7 @@ from ..errors import ConfigError, UnknownNameError
 from .cmaes import cmaes
 from .local import make_refiner, refinement_reserve
 from .problem import BoxProblem
+from .race import cmaes_race
 from .refine import cmaes_hybrid, hybrid, pswarm_hybrid
 from .swarm import memetic, pso, pswarm
 
@@ -65,6 +66,11 @@ METHODS: dict[str, Method] = {
             refines=True,
         ),
         Method("cmaes", cmaes, "CMA-ES (the cma package) with IPOP restarts: an external baseline"),
+        Method(
+            "cmaes_race",
+            cmaes_race,
+            "CMA-ES from several distinct seed grasps, then the best one to the end",
+        ),
         Method(
             "cmaes_hybrid",
             cmaes_hybrid,
