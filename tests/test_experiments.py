@@ -521,23 +521,25 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     assert "read literally" not in capsys.readouterr().out  # the default needs no such note
 
 
-def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
+def _twice(tmp_path, *assignments: str) -> list[dict]:
+    """The default configuration run twice with the same assignments: both result.json."""
     results = []
     for k in range(2):
         out = tmp_path / f"r{k}"
         code = run_set(
-            CONFIGS / "default.yaml",
-            out,
-            "optimizer.method=cmaes_hybrid",
-            "optimizer.max_evaluations=300",
-            "optimizer.refine_starts=1",
-            "seed=7",
-            "output.figures=false",
+            CONFIGS / "default.yaml", out, *assignments, "output.figures=false",
             "validation.enabled=false",
         )
         assert code == 0
         results.append(json.loads((out / "result.json").read_text()))
-    a, b = results
+    return results
+
+
+def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
+    a, b = _twice(
+        tmp_path, "optimizer.method=cmaes_hybrid", "optimizer.max_evaluations=300",
+        "optimizer.refine_starts=1", "seed=7",
+    )
     assert a["final"]["x"] == b["final"]["x"] and a["final"]["quality"] == b["final"]["quality"]
     assert a["optimizer_info"]["refinements"][0]["final_quality"] == (
         b["optimizer_info"]["refinements"][0]["final_quality"]
@@ -547,20 +549,9 @@ def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
 def test_cmaes_race_splits_the_budget_and_gives_the_rest_to_the_leader(tmp_path):
     """Two searches from distinct seed grasps share 60 % of what the second seed search leaves,
     the better one gets the rest; every evaluation counts; the same seed gives the same run."""
-    results = []
-    for k in range(2):
-        out = tmp_path / f"r{k}"
-        code = run_set(
-            CONFIGS / "default.yaml",
-            out,
-            "optimizer.method=cmaes_race",
-            "optimizer.max_evaluations=1000",
-            "seed=3",
-            "output.figures=false",
-            "validation.enabled=false",
-        )
-        assert code == 0
-        results.append(json.loads((out / "result.json").read_text()))
+    results = _twice(
+        tmp_path, "optimizer.method=cmaes_race", "optimizer.max_evaluations=1000", "seed=3"
+    )
     r = results[0]
     info = r["optimizer_info"]
     assert r["method"] == "cmaes_race" and r["evaluations"] == 1000
