@@ -357,7 +357,7 @@ def _solve_lp(
         value,
         np.zeros(A.shape[1], dtype=np.int32),  # every column continuous
     )
-    if status != highspy.HighsStatus.kOk:
+    if status == highspy.HighsStatus.kError:  # kWarning: accepted, with a remark on its values
         raise PinograspError(f"HiGHS refused the squeeze LP ({status})")
     h.run()
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
