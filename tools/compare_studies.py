@@ -1,8 +1,10 @@
 """Pair the runs of two studies that differ in one setting (prints a Markdown table).
 
     python tools/compare_studies.py A/runs.csv B/runs.csv [--label-a disc] [--label-b default]
+        [--method-a cmaes_race --method-b cmaes]
 
 Rows are paired by hand, object, method and seed (only pairs present in both, both completed);
+with ``--method-a`` / ``--method-b`` the rows of those two methods are paired across the studies;
 for each hand, object and method: the pairs, the median final Q of each side, the median of the
 paired differences A − B, the Wilcoxon signed-rank p-value (scipy), and how many final grasps held
 in all six directions of the simulated validation on each side.
@@ -18,13 +20,16 @@ import numpy as np
 from scipy.stats import wilcoxon
 
 
-def read_rows(path: Path) -> dict[tuple, dict]:
+def read_rows(path: Path, method: str | None = None) -> dict[tuple, dict]:
+    """Completed rows keyed by (hand, object, method, seed); only ``method``'s (keyed as
+    "(paired)") when given."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     return {
-        (r["hand"], r["object"], r["method"], int(r["seed"])): r
+        (r["hand"], r["object"], "(paired)" if method else r["method"], int(r["seed"])): r
         for r in rows
         if r.get("status", "completed") == "completed" and r["final_quality"] not in ("", "nan")
+        and (method is None or r["method"] == method)
     }
 
 
@@ -34,8 +39,12 @@ def main() -> None:
     parser.add_argument("b", type=Path)
     parser.add_argument("--label-a", default="A")
     parser.add_argument("--label-b", default="B")
+    parser.add_argument("--method-a", default=None)
+    parser.add_argument("--method-b", default=None)
     args = parser.parse_args()
-    a, b = read_rows(args.a), read_rows(args.b)
+    if (args.method_a is None) != (args.method_b is None):
+        parser.error("give both --method-a and --method-b, or neither")
+    a, b = read_rows(args.a, args.method_a), read_rows(args.b, args.method_b)
     keys = sorted(set(a) & set(b))
     groups = sorted({k[:3] for k in keys})
     la, lb = args.label_a, args.label_b
