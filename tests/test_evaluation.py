@@ -207,8 +207,8 @@ def test_capsule_and_sphere_pair_distances_equal_coal():
 def test_the_fast_path_equals_the_reference_path(name):
     """The shipped evaluator (compiled closest points, highspy, expanding polytope) and the
     reference one (coal point queries, scipy's linprog, qhull) agree on 252 candidates around the
-    best-known grasp: the same feasibility and violations (kind, where, size), epsilon and Q to
-    1e-9, n_c exactly (``tools/evaluator_equality.py`` runs 10,000)."""
+    best-known grasp: the same feasibility and violations (kind and where; sizes to 1e-12 m),
+    epsilon and Q to 1e-9, n_c exactly (``tools/evaluator_equality.py`` runs 10,000)."""
     from pinograsp.best_known import load_best_known
     from pinograsp.config import validate_run_config
     from pinograsp.setup import build_setup
@@ -229,9 +229,11 @@ def test_the_fast_path_equals_the_reference_path(name):
     assert sum(not r.feasible for r in a) >= 20
     for u, v in zip(a, b, strict=True):
         assert u.feasible == v.feasible
-        assert sorted((w.kind, w.where, w.size) for w in u.violations) == sorted(
-            (w.kind, w.where, w.size) for w in v.violations
-        )
+        mine = sorted((w.kind, w.where, w.size) for w in u.violations)
+        theirs = sorted((w.kind, w.where, w.size) for w in v.violations)
+        assert [m[:2] for m in mine] == [t[:2] for t in theirs]
+        # sizes to rounding: coal's and the tree's closest points differ by ~1e-17 m
+        assert all(abs(m[2] - t[2]) < 1e-12 for m, t in zip(mine, theirs, strict=True))
         assert abs(u.epsilon - v.epsilon) < 1e-9 and abs(u.quality - v.quality) < 1e-9
         assert u.condition_number == v.condition_number
     fast.close()
