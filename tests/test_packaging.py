@@ -59,3 +59,21 @@ def test_wheel_install_loads_dlr_hit2(tmp_path):
         text=True,
     )
     assert str(target) in out.stdout  # the URDF came from inside the installed wheel
+
+
+def test_the_package_loads_its_heavy_parts_on_first_use():
+    """``import pinograsp`` (and so ``pinograsp --help``) does not load Pinocchio, coal or
+    trimesh; the public names still resolve, and an unknown one is an AttributeError."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, pinograsp, pinograsp.cli\n"
+        "heavy = [m for m in ('pinocchio', 'coal', 'trimesh', 'mujoco', 'casadi') if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+        "from pinograsp import load_object, load_hand, Hand, PalmPose, Objective\n"
+        "assert 'pinocchio' in sys.modules and callable(load_object)\n"
+        "try:\n    pinograsp.no_such_name\nexcept AttributeError:\n    print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "ok"
