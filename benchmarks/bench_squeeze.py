@@ -16,31 +16,10 @@ import argparse
 import time
 
 import numpy as np
-from scipy.optimize import linprog
 
 from pinograsp.config import validate_run_config
 from pinograsp.plan import squeeze_shortfall
 from pinograsp.setup import build_setup
-
-
-def scipy_shortfall(problem) -> float:
-    """The shortfall as the evaluator computed it with scipy (the baseline)."""
-    if problem is None:
-        return float("inf")
-    n = problem.A_ub.shape[1]
-    slack = -problem.cone_rows.astype(float)[:, None]
-    res = linprog(
-        np.concatenate([np.zeros(n), [1.0]]),
-        A_ub=np.hstack([problem.A_ub, slack]),
-        b_ub=problem.b_ub - problem.t_max * problem.B_ub,
-        A_eq=np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))]),
-        b_eq=np.zeros(len(problem.A_eq)),
-        bounds=[(None, None)] * n + [(0.0, None)],
-        method="highs",
-    )
-    if res.status != 0:
-        return float("inf")
-    return float(max(res.x[-1], 0.0) + (1.0 - problem.t_max) * problem.test_force)
 
 
 def recorded_problems(object_name: str, count: int, seed: int = 0) -> list:
@@ -86,7 +65,7 @@ def main() -> None:
         ours = np.array([squeeze_shortfall(p) for p in problems])
         t_ours = (time.perf_counter() - start) / len(problems)
         start = time.perf_counter()
-        base = np.array([scipy_shortfall(p) for p in problems])
+        base = np.array([squeeze_shortfall(p, "scipy") for p in problems])
         t_base = (time.perf_counter() - start) / len(problems)
         finite = np.isfinite(ours) & np.isfinite(base)
         diff = float(np.abs(ours[finite] - base[finite]).max(initial=0.0))

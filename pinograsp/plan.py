@@ -278,13 +278,25 @@ def squeeze_shortfall(problem: SqueezeProblem | None, solver: str = "highspy") -
     slack = -problem.cone_rows.astype(float)[:, None]
     A_ub = np.hstack([problem.A_ub, slack])
     A_eq = np.hstack([problem.A_eq, np.zeros((len(problem.A_eq), 1))])
-    x = _solve_lp(
-            cost=np.concatenate([np.zeros(n), [1.0]]),
+    cost = np.concatenate([np.zeros(n), [1.0]])
+    b_ub = problem.b_ub - problem.t_max * problem.B_ub
+    if solver == "scipy":
+        res = linprog(
+            cost,
+            A_ub=A_ub,
+            b_ub=b_ub,
+            A_eq=A_eq,
+            b_eq=np.zeros(len(A_eq)),
+            bounds=[(None, None)] * n + [(0.0, None)],
+            method="highs",
+        )
+        x = res.x if res.status == 0 else None
+    else:
+        x = _solve_lp(
+            cost=cost,
             A=np.vstack([A_ub, A_eq]),
             row_lower=np.concatenate([np.full(len(A_ub), -np.inf), np.zeros(len(A_eq))]),
-            row_upper=np.concatenate(
-                [problem.b_ub - problem.t_max * problem.B_ub, np.zeros(len(A_eq))]
-            ),
+            row_upper=np.concatenate([b_ub, np.zeros(len(A_eq))]),
             col_lower=np.concatenate([np.full(n, -np.inf), [0.0]]),
         )
     if x is None:

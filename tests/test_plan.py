@@ -170,3 +170,23 @@ def test_the_lp_solver_finds_known_optima_and_reports_failures():
         np.array([-1.0, 0.0]), A[:1], np.array([1.0]), np.array([np.inf]), np.zeros(2)
     )
     assert unbounded is None
+
+
+def test_both_lp_solvers_give_the_same_shortfall(pinch, monkeypatch):
+    """The planner's lp_solver 'scipy' (the reference) really calls scipy's linprog and agrees
+    with highspy on a grasp with a squeeze and on two without."""
+    import pinograsp.plan as plan
+
+    hand, obj, q = pinch
+    J = contact_jacobians(hand, q, PalmPose.identity(), X)
+    calls = []
+    real = plan.linprog
+    monkeypatch.setattr(plan, "linprog", lambda *a, **k: calls.append(1) or real(*a, **k))
+    for force in (9.81, 200.0, 400.0):
+        planner = _planner(hand, obj, test_force=force)
+        fast = planner.shortfall(q, R_OBJ * X, X, J)
+        planner.lp_solver = "scipy"
+        before = len(calls)
+        reference = planner.shortfall(q, R_OBJ * X, X, J)
+        assert len(calls) == before + 1
+        assert fast == pytest.approx(reference, abs=1e-9)
