@@ -177,11 +177,11 @@ def _closest_on_triangle(p, a, b, c, out):
 
 
 @nb.njit(cache=True)
-def closest_points_into(
-    points, triangles, faces, lower, upper, left, right, start, count, closest, distance, face
-):
+def closest_points_into(points, tree, closest, distance, face):
     """For each of the points (N, 3): its closest point on the mesh (N, 3), the distance (N,)
-    and the face (N,) holding it, written into ``closest``, ``distance``, ``face``."""
+    and the face (N,) holding it, written into ``closest``, ``distance``, ``face``; ``tree`` as
+    :func:`tree_arrays` gives it."""
+    triangles, faces, lower, upper, left, right, start, count = tree
     stack = np.empty(128, dtype=np.int64)
     q = np.empty(3)
     for i in range(points.shape[0]):
@@ -197,20 +197,7 @@ def closest_points(tree: TriangleTree, points: np.ndarray):
     closest = np.empty_like(x)
     distance = np.empty(len(x))
     face = np.empty(len(x), dtype=np.int64)
-    closest_points_into(
-        x,
-        tree.triangles,
-        tree.faces,
-        tree.lower,
-        tree.upper,
-        tree.left,
-        tree.right,
-        tree.start,
-        tree.count,
-        closest,
-        distance,
-        face,
-    )
+    closest_points_into(x, tree_arrays(tree), closest, distance, face)
     return closest, distance, face
 
 

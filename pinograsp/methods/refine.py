@@ -119,14 +119,14 @@ def cmaes_hybrid(problem: BoxProblem, settings, rng: np.random.Generator) -> Opt
     if seed_x is not None:
         quality = np.concatenate([seed_q, result.swarm_quality])
         order = np.argsort(-quality, kind="stable")
-        best = result if result.quality >= seed_q[0] else None
+        search_won = result.quality >= seed_q[0]
         result = replace(
             result,
             evaluations=result.evaluations + 1,
             swarm_x=np.vstack([seed_x, result.swarm_x])[order],
             swarm_quality=quality[order],
-            x=result.x if best else seed_x[0],
-            quality=result.quality if best else float(seed_q[0]),
+            x=result.x if search_won else seed_x[0],
+            quality=result.quality if search_won else float(seed_q[0]),
         )
     if result.status != "completed":
         return result
