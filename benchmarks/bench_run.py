@@ -4,9 +4,9 @@
 
 In one process: (1) the time of 1,000 scipy hulls (``ConvexHull(W, "QJ")``) of the 40 primitive
 wrenches of random five-contact grasps of the parallelepiped; (2) the run of the configuration
-(``pinograsp.experiments.run``, validation and figures off), whose ``wall_time_s`` in result.json is
-setup + seed grasp + the evaluations; (3) the same run with ``objective.epsilon_solver=qhull`` (the
-full-hull baseline). The run's cost reads as the ratio run / (1,000 hulls), which does not depend on
+(``pinograsp.experiments.run``, validation and figures off) with two processes (the default) and
+with one, whose ``wall_time_s`` in result.json is setup + seed grasp + the evaluations; (3) the same
+run with ``objective.epsilon_solver=qhull`` in one process (the full-hull baseline). The run's cost reads as the ratio run / (1,000 hulls), which does not depend on
 the machine's speed; issue 10's target is <= 1.1.
 """
 
@@ -76,6 +76,12 @@ def describe(label: str, record, hulls: float) -> None:
         f"{k} {v:.2f} s" for k, v in ev.items() if k != "evaluations"
     )
     print(f"    evaluator ({ev.get('evaluations', 0):.0f} evaluations): {steps}")
+    w = t.get("workers", {})
+    print(
+        f"    processes {w.get('processes', 1)} (the helper scored {w.get('helper_candidates', 0)}"
+        f" candidates; the evaluator's steps are summed over processes)"
+        + (f"; helper failures: {w['helper_failures']}" if w.get("helper_failures") else "")
+    )
 
 
 def main() -> None:
@@ -83,16 +89,26 @@ def main() -> None:
     parser.add_argument("--evaluations", type=int, default=10_000)
     parser.add_argument("--config", type=Path, default=ROOT / "configs" / "paper_parallelepiped.yaml")
     args = parser.parse_args()
-    one_run(args.config, 84, [])  # compiled kernels loaded, caches warm
-    hulls = yardstick()
-    ours = one_run(args.config, args.evaluations, [])
-    base = one_run(args.config, args.evaluations, ["objective.epsilon_solver=qhull"])
+    # compiled kernels loaded, caches warm, the helper process started (as for a notebook's
+    # second run; a first run's helper takes about 2 s to start, scoring nothing before)
+    one_run(args.config, 84, [])
+    hulls_before = yardstick()
+    ours = one_run(args.config, args.evaluations, ["workers=2"])
+    serial = one_run(args.config, args.evaluations, ["workers=1"])
+    base = one_run(args.config, args.evaluations, ["objective.epsilon_solver=qhull", "workers=1"])
+    hulls = (hulls_before + yardstick()) / 2  # the machine's speed drifts: before and after
     print(f"{args.config.name}, {args.evaluations} evaluations (seed {ours.seed})")
-    print(f"  yardstick: 1000 scipy QJ hulls of 40 wrenches: {hulls:.2f} s")
-    describe("pinograsp", ours, hulls)
-    describe("baseline (epsilon from qhull's full hull)", base, hulls)
     print(
-        f"  ratio baseline / pinograsp: {base.wall_time_s / ours.wall_time_s:.2f}; "
+        f"  yardstick: 1000 scipy QJ hulls of 40 wrenches: {hulls:.2f} s "
+        f"(mean of {hulls_before:.2f} s before the runs and after)"
+    )
+    describe("pinograsp, 2 processes (the default)", ours, hulls)
+    describe("pinograsp, 1 process", serial, hulls)
+    describe("baseline (epsilon from qhull's full hull, 1 process)", base, hulls)
+    same = ours.final.quality == serial.final.quality and ours.final.x == serial.final.x
+    print(
+        f"  2 processes against 1: {serial.wall_time_s / ours.wall_time_s:.2f}x, the same final "
+        f"grasp: {same}; baseline / 1 process: {base.wall_time_s / serial.wall_time_s:.2f}; "
         f"target run / yardstick <= 1.1 (paper: 47.6 s in MATLAB)"
     )
 

@@ -350,6 +350,13 @@ class RunConfig(ConfigSection):
     name: str = "run"
     seed: int = Field(0, ge=0, description="the random generator's seed")
     threads: int = Field(2, ge=1, description="threads for epsilon (its batch or the hulls)")
+    workers: int | None = Field(
+        None,
+        ge=1,
+        description="processes that score a run's batches (None: two, or one on a one-core "
+        "machine; one inside a study, which runs runs side by side); the results do not depend "
+        "on it (docs/performance.md)",
+    )
     hand: HandConfig = HandConfig(name="dlr_hit2")
     object: ObjectConfig = ObjectConfig(name="parallelepiped")
     chart: ChartConfig = ChartConfig()

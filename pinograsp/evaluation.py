@@ -420,7 +420,69 @@ class GraspEvaluator:
         """Score N candidates (N, n) at once, each with the full explanation."""
         return self._run(np.atleast_2d(X), details=True)  # type: ignore[return-value]
 
+    # ------------------------------------------------------------------ helper processes
+    def attach_helpers(self, helpers: list) -> None:
+        """Score part of every batch in these helper processes
+        (:mod:`pinograsp.evaluation_pool`; an empty list: one process)."""
+        from .evaluation_pool import evaluator_signature
+
+        self._helpers = list(helpers)
+        self._signature = evaluator_signature(self)
+        self.helper_candidates = 0
+        self.helper_failures: list[str] = []
+
+    def detach_helpers(self) -> list:
+        """Stop using helper processes; returns the ones still alive."""
+        helpers = [h for h in getattr(self, "_helpers", []) if h.alive]
+        self._helpers = []
+        return helpers
+
     def _run(self, X: np.ndarray, details: bool, stop_early: bool = False):
+        from .evaluation_pool import MIN_SPLIT, HelperFailed, split_batch
+
+        helpers = [h for h in getattr(self, "_helpers", ()) if h.ready(self._signature)]
+        if len(X) < MIN_SPLIT or not helpers:
+            self._note_failed_helpers()
+            return self._run_local(X, details, stop_early)
+        parts = split_batch(len(X), len(helpers) + 1)
+        mine, sent = [parts[0]], []
+        try:
+            for helper, idx in zip(helpers, parts[1:], strict=True):
+                try:
+                    helper.submit(X[idx], details, stop_early)
+                    sent.append((helper, idx))
+                except HelperFailed:
+                    mine.append(idx)  # scored here
+            scored = [(idx, self._run_local(X[idx], details, stop_early, threads=1)) for idx in mine]
+            for helper, idx in sent:
+                try:
+                    out, timings = helper.collect()
+                except HelperFailed:  # scored here instead: the same answer
+                    out = self._run_local(X[idx], details, stop_early, threads=1)
+                else:
+                    self.helper_candidates += len(idx)
+                    for key, value in timings.items():
+                        self.timings[key] = self.timings.get(key, 0.0) + value
+                scored.append((idx, out))
+        except BaseException:
+            for helper, _ in sent:  # an answer may still be on its way: not reusable
+                if helper._pending:
+                    helper.close()
+            raise
+        self._note_failed_helpers()
+        return _merge(len(X), scored, details)
+
+    def _note_failed_helpers(self) -> None:
+        helpers = getattr(self, "_helpers", None)
+        if not helpers:
+            return
+        for helper in [h for h in helpers if not h.alive]:
+            self.helper_failures.append(helper.error or "it exited")
+            helpers.remove(helper)
+
+    def _run_local(
+        self, X: np.ndarray, details: bool, stop_early: bool = False, threads: int | None = None
+    ):
         t0 = time.perf_counter()
         hand, F, r = self.hand, self.n_fingers, self.hand.fingertip_radius
         n = len(X)
@@ -466,7 +528,9 @@ class GraspEvaluator:
             self.contact_model.wrenches(p[k], nrm[k], self.torque_scale) for k in idx
         ]
         if wrench_sets and self.epsilon_solver == "expanding_polytope":
-            eps[idx] = closest_facet.epsilons(np.array(wrench_sets), self.threads)
+            eps[idx] = closest_facet.epsilons(
+                np.array(wrench_sets), self.threads if threads is None else threads
+            )
         elif self._pool is not None and len(wrench_sets) > 1:
             eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))
         else:
@@ -668,3 +732,25 @@ class GraspEvaluator:
                 name = f"{shapes[a].name}/{shapes[b].name}"
                 out.append(Violation("finger_collision", name, float(max(-d, 1e-6))))
         return out
+
+
+def _merge(n: int, parts: list, details: bool):
+    """Reassemble a batch of ``n`` scored in parts: [(indices, BatchEvaluation or results)]."""
+    if details:
+        results: list = [None] * n
+        for idx, out in parts:
+            for k, r in zip(idx, out, strict=True):
+                results[k] = r
+        return results
+    fields = ("quality", "feasible", "epsilon", "condition_number", "violation")
+    arrays = {}
+    for name in fields:
+        first = getattr(parts[0][1], name)
+        arrays[name] = np.empty(n, dtype=first.dtype)
+        for idx, out in parts:
+            arrays[name][idx] = getattr(out, name)
+    timings: dict[str, float] = {}
+    for _, out in parts:
+        for key, value in out.timings.items():
+            timings[key] = timings.get(key, 0.0) + value
+    return BatchEvaluation(**arrays, timings=timings)

@@ -160,7 +160,30 @@ def run(
     out_dir = Path(out_dir)
     check_out_dir(out_dir, overwrite)
     start = time.perf_counter()
+    helpers = _start_helpers(config, base_dir)  # they set up while this process does
     setup = build_setup(config, base_dir)
+    ev = setup.evaluator
+    ev.attach_helpers(helpers)
+    try:
+        return _run_stages(config, setup, out_dir, overwrite, start)
+    finally:
+        ev.detach_helpers()
+
+
+def _start_helpers(config: RunConfig, base_dir: Path | None) -> list:
+    """The helper processes of a run with ``workers`` > 1 (:mod:`pinograsp.evaluation_pool`)."""
+    from .evaluation_pool import default_workers, helpers_for
+
+    workers = config.workers or default_workers()
+    if workers <= 1:
+        return []
+    return helpers_for(workers, config.model_dump(), str(base_dir or Path.cwd()))
+
+
+def _run_stages(
+    config: RunConfig, setup, out_dir: Path, overwrite: bool, start: float
+) -> RunOutcome:
+    """The stages of :func:`run` after the setup (seed grasp, search, final grasp, outputs)."""
     ev = setup.evaluator
     stage_start = {"setup": start, "seed_grasp": time.perf_counter()}
     rng = np.random.default_rng(config.seed)
@@ -287,7 +310,7 @@ def run(
             "seed_evaluations": seed.evaluations,
             "optimizer_wall_time_s": result.wall_time_s,
             "wall_time_s": time.perf_counter() - start,
-            "timings": _stage_timings(stage_start, ev.timings),
+            "timings": {**_stage_timings(stage_start, ev.timings), "workers": _workers(ev)},
         }
         if validation is not None:
             from .validation import validation_summary
@@ -305,6 +328,16 @@ def run(
         return RunOutcome(status, out_dir, record)
     finally:
         ev.close()
+
+
+def _workers(ev) -> dict:
+    """How the run's batches were shared between processes (result.json ``timings.workers``)."""
+    helpers = getattr(ev, "_helpers", [])
+    return {
+        "processes": 1 + len(helpers) + len(getattr(ev, "helper_failures", [])),
+        "helper_candidates": int(getattr(ev, "helper_candidates", 0)),
+        "helper_failures": list(getattr(ev, "helper_failures", [])),
+    }
 
 
 def _stage_timings(stage_start: dict[str, float], evaluator_timings: dict) -> dict:

@@ -388,6 +388,18 @@ class Hand:
             )
         raise UnknownNameError("IK method", method, IK_KINDS)
 
+    def _dlr_hand_ik(self, p: np.ndarray, tolerance: float | None) -> FingerIKResult:
+        """The closed form of every finger for (N, F, 3) palm-frame targets; rows finger-major
+        (finger 0's N targets, then finger 1's, ...), each the same as :meth:`finger_ik`'s."""
+        n = len(p)
+        p_B = np.concatenate(
+            [(p[:, i] - geo.base[:3, 3]) @ geo.base[:3, :3] for i, geo in enumerate(self._dlr)]
+        )
+        lengths = np.repeat(np.array([geo.lengths for geo in self._dlr]), n, axis=0)
+        lo = np.repeat(np.array([self.lower[f.q_indices] for f in self.fingers]), n, axis=0)
+        hi = np.repeat(np.array([self.upper[f.q_indices] for f in self.fingers]), n, axis=0)
+        return dlr_finger_ik(p_B, lengths, lo, hi, tolerance=tolerance or 1e-9)
+
     def ik(
         self, p_tips: np.ndarray, palm: PalmPose | None = None, **kwargs
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -409,6 +421,17 @@ class Hand:
         q = np.tile(self.neutral(), (n, 1))
         reachable = np.zeros((n, len(self.fingers)), dtype=bool)
         residual = np.zeros((n, len(self.fingers)))
+        if self.ik_kind == "dlr_analytic" and not kwargs.keys() - {"tolerance"}:
+            # every finger's closed form in one call (the per-call cost is numpy's overhead)
+            res = self._dlr_hand_ik(p if palm is None else palm.to_palm(p), kwargs.get("tolerance"))
+            F = len(self.fingers)
+            for i, f in enumerate(self.fingers):
+                q[:, f.q_indices] = res.q[i * n : (i + 1) * n]
+            reachable[:] = res.reachable.reshape(F, n).T
+            residual[:] = res.residual.reshape(F, n).T
+            if single:
+                return q[0], reachable[0], residual[0]
+            return q, reachable, residual
         for i, f in enumerate(self.fingers):
             res = self.finger_ik(i, p[:, i], palm=palm, **kwargs)
             q[:, f.q_indices] = res.q

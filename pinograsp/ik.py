@@ -51,11 +51,18 @@ def dlr_finger_fk(q: np.ndarray, lengths: tuple[float, float, float]) -> np.ndar
     Returns:
         (..., 3) [m] fingertip position in B.
     """
-    l1, l2, l3 = lengths
+    l1, l2, l3 = _split_lengths(lengths)
     q = np.asarray(q, dtype=float)
     q1, q2, q3 = q[..., 0], q[..., 1], q[..., 2]
     w = np.exp(1j * q2) * (l1 + l2 * np.exp(1j * q3) + l3 * np.exp(2j * q3))
     return np.stack([w.real * np.cos(q1), w.real * np.sin(q1), w.imag], axis=-1)
+
+
+def _split_lengths(lengths):
+    """(l1, l2, l3): three floats, or three arrays from a (..., 3) array (one row a target)."""
+    if isinstance(lengths, np.ndarray) and lengths.ndim > 1:
+        return lengths[..., 0], lengths[..., 1], lengths[..., 2]
+    return lengths
 
 
 def dlr_finger_ik_all(
@@ -76,15 +83,16 @@ def dlr_finger_ik_all(
 
     Args:
         p_B: (N, 3) [m] fingertip targets in the finger's base frame.
-        lengths: (l1, l2, l3) [m], all positive.
-        lower, upper: (3,) joint limits [rad].
+        lengths: (l1, l2, l3) [m], all positive; or (N, 3), each target's finger (several
+            fingers in one call, as :meth:`pinograsp.hands.Hand.ik` does).
+        lower, upper: (3,) joint limits [rad]; or (N, 3), each target's.
         tol: slack on the limits and on |c| <= 1 [rad, -].
 
     Returns:
         ``q`` (N, 8, 3) candidates (angles wrapped to (-pi, pi], clipped to the limits within
         ``tol``) and ``valid`` (N, 8), true for the candidates that exist and respect the limits.
     """
-    l1, l2, l3 = lengths
+    l1, l2, l3 = _split_lengths(lengths)
     p = np.atleast_2d(np.asarray(p_B, dtype=float))
     r = np.hypot(p[:, 0], p[:, 1])
     y1 = p[:, 2]
@@ -103,7 +111,7 @@ def dlr_finger_ik_all(
         x1 = sign_reach * r
         for sign_theta in (1.0, -1.0):
             q3 = sign_theta * theta  # (N, 2)
-            w = l1 + l2 * np.exp(1j * q3) + l3 * np.exp(2j * q3)
+            w = _col(l1) + _col(l2) * np.exp(1j * q3) + _col(l3) * np.exp(2j * q3)
             q2 = _wrap(np.arctan2(y1, x1)[:, None] - np.angle(w))
             q = np.stack([np.broadcast_to(q1[:, None], q3.shape), q2, q3], axis=-1)
             q_all.append(q)
@@ -111,8 +119,15 @@ def dlr_finger_ik_all(
     q = np.concatenate(q_all, axis=1)  # (N, 8, 3)
     valid = np.concatenate(ok_all, axis=1)
     lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    if lo.ndim > 1:  # one row a target
+        lo, hi = lo[:, None, :], hi[:, None, :]
     valid &= np.all((q >= lo - tol) & (q <= hi + tol), axis=-1)
     return np.clip(q, lo, hi), valid
+
+
+def _col(length):
+    """A per-target length (N,) as a column (N, 1); a float as it is."""
+    return length[:, None] if isinstance(length, np.ndarray) else length
 
 
 def dlr_finger_ik(
@@ -131,13 +146,16 @@ def dlr_finger_ik(
 
     Args:
         p_B: (N, 3) [m] targets in the finger's base frame.
-        lengths: (l1, l2, l3) [m].
-        lower, upper: (3,) [rad] joint limits.
+        lengths: (l1, l2, l3) [m], or (N, 3) each target's (see :func:`dlr_finger_ik_all`).
+        lower, upper: (3,) [rad] joint limits, or (N, 3) each target's.
         tolerance: [m] a solution counts as reaching the target within this distance.
     """
     p = np.atleast_2d(np.asarray(p_B, dtype=float))
     q_all, valid = dlr_finger_ik_all(p, lengths, lower, upper)
-    residual_all = np.linalg.norm(dlr_finger_fk(q_all, lengths) - p[:, None, :], axis=-1)
+    per_row = lengths[:, None, :] if isinstance(lengths, np.ndarray) and lengths.ndim > 1 else (
+        lengths
+    )
+    residual_all = np.linalg.norm(dlr_finger_fk(q_all, per_row) - p[:, None, :], axis=-1)
     # Valid candidates first, then the closest: argmin of (not valid, residual).
     score = np.where(valid & (residual_all <= tolerance), -1.0, residual_all)
     best = np.argmin(score, axis=1)
@@ -145,6 +163,42 @@ def dlr_finger_ik(
     q = q_all[rows, best]
     residual = residual_all[rows, best]
     return FingerIKResult(q=q, reachable=residual <= tolerance, residual=residual)
+
+
+class _RestartDraws:
+    """The random restart configurations of a numeric IK call, per target.
+
+    With a caller's generator, draws come from it in call order (they depend on the batch);
+    without, each target's come from a generator seeded by its own coordinates, drawn on first
+    use: ``count`` configurations a target, the restarts first, then the polish's starts.
+    """
+
+    def __init__(self, targets, lower, upper, count: int, rng: np.random.Generator | None):
+        self.targets, self.lower, self.upper, self.count, self.rng = (
+            targets, lower, upper, count, rng,
+        )
+        self._own: dict[int, np.ndarray] = {}
+
+    def _of(self, t: int) -> np.ndarray:
+        block = self._own.get(t)
+        if block is None:
+            seed = np.frombuffer(np.ascontiguousarray(self.targets[t]).tobytes(), np.uint32)
+            gen = np.random.default_rng(seed.tolist())
+            block = gen.uniform(self.lower, self.upper, size=(self.count, len(self.lower)))
+            self._own[t] = block
+        return block
+
+    def take(self, todo: np.ndarray, attempt: int) -> np.ndarray:
+        """(len(todo), n) the configurations of restart ``attempt`` (0-based) of ``todo``."""
+        if self.rng is not None:
+            return self.rng.uniform(self.lower, self.upper, size=(len(todo), len(self.lower)))
+        return np.array([self._of(int(t))[attempt] for t in todo]).reshape(len(todo), -1)
+
+    def take_polish(self, t: int, restarts: int, starts: int) -> np.ndarray:
+        """(starts, n) the polish's random starts for target ``t``."""
+        if self.rng is not None:
+            return self.rng.uniform(self.lower, self.upper, size=(starts, len(self.lower)))
+        return self._of(int(t))[restarts : restarts + starts]
 
 
 def _dls_step(jac: np.ndarray, err: np.ndarray, damping: float) -> np.ndarray:
@@ -207,7 +261,10 @@ def numeric_finger_ik(
         targets: (N, 3) [m] fingertip targets in the frame of ``fk_jacobian``.
         lower, upper: (n,) joint limits.
         q0: (N, n) or (n,) initial guesses (default: the middle of the limits).
-        rng: random generator for the restarts (default: seeded with 0, so calls are repeatable).
+        rng: random generator for the restarts. Default: every target draws its restarts from
+            its own generator, seeded by the target's coordinates, so a target's answer does not
+            depend on the other targets of the batch (a batch split between processes gives the
+            same answers as the whole batch).
         restarts: number of random restarts for unsolved targets.
         max_iterations: iterations per start.
         damping: lambda [m].
@@ -221,7 +278,7 @@ def numeric_finger_ik(
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     n_targets, n = len(targets), len(lower)
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
-    rng = rng if rng is not None else np.random.default_rng(0)
+    draws = _RestartDraws(targets, lower, upper, restarts + polish_starts, rng)
     if q0 is None:
         q0 = np.broadcast_to((lower + upper) / 2, (n_targets, n))
     best_q = np.array(np.broadcast_to(q0, (n_targets, n)), dtype=float)
@@ -237,7 +294,7 @@ def numeric_finger_ik(
     q = best_q.copy()
     for attempt in range(restarts + 1):
         if attempt > 0:
-            q = rng.uniform(lower, upper, size=(len(todo), n))
+            q = draws.take(todo, attempt - 1)
         else:
             q = q[todo]
         active = np.arange(len(todo))
@@ -270,7 +327,7 @@ def numeric_finger_ik(
     # that every start missed by more than ``polish_radius`` is out of reach (the polish would
     # cost tens of milliseconds a target for nothing).
     for t in todo[best_res[todo] <= polish_radius]:
-        for start in [best_q[t], *rng.uniform(lower, upper, size=(polish_starts, n))]:
+        for start in [best_q[t], *draws.take_polish(t, restarts, polish_starts)]:
             q_t, res_t = _bounded_least_squares(fk_jacobian, targets[t], lower, upper, start)
             if res_t < best_res[t]:
                 best_q[t], best_res[t] = q_t, res_t

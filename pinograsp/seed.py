@@ -169,8 +169,10 @@ def find_seed_grasp(
         # Each finger keeps its reachable samples (optionally only the ones nearest to where its
         # tip is at mid-range joints, like closing the hand on the object).
         reachable = []
-        for i in range(len(hand.fingers)):
-            ok = np.flatnonzero(hand.finger_ik(i, targets_P).reachable)
+        F = len(hand.fingers)
+        every = hand.ik(np.broadcast_to(targets_P[:, None], (len(targets_P), F, 3)))[1]
+        for i in range(F):
+            ok = np.flatnonzero(every[:, i])
             if keep_per_finger is not None:
                 dist = np.linalg.norm(targets_P[ok] - tips_mid[0][i], axis=1)
                 ok = ok[np.argsort(dist)[:keep_per_finger]]
@@ -179,7 +181,8 @@ def find_seed_grasp(
             continue
         picks = np.stack([rng.choice(rf, size=combinations_per_pose) for rf in reachable], axis=1)
         palm = PalmPose(t, R)
-        X = np.array([evaluator.encode(coords[row], palm) for row in picks])
+        pose_part = np.concatenate([palm.position, palm.rotvec])  # evaluator.encode's layout
+        X = np.hstack([coords[picks].reshape(len(picks), -1), np.tile(pose_part, (len(picks), 1))])
         batch = evaluator.evaluate_batch(X, stop_early=True)
         evaluations += len(X)
         k = int(np.argmax(batch.quality))

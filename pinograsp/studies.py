@@ -139,10 +139,18 @@ def _flat(data: Any, prefix: str = "") -> dict:
     return {prefix: data}
 
 
+#: configuration keys that say how a run is executed, not what it computes (its results do not
+#: depend on them: ``tests/test_evaluation_pool.py``), so a stored run is not redone for them
+EXECUTION_KEYS = frozenset({"threads", "workers"})
+
+
 def config_changes(stored: dict, current: dict, most: int = 3) -> list[str]:
-    """``key: old -> new`` for the keys where two resolved run configurations differ."""
+    """``key: old -> new`` for the keys where two resolved run configurations differ (beyond
+    :data:`EXECUTION_KEYS`)."""
     a, b = _flat(stored), _flat(current)
-    keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+    keys = sorted(
+        k for k in set(a) | set(b) if a.get(k) != b.get(k) and k not in EXECUTION_KEYS
+    )
     return [f"{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in keys[:most]] + (
         [f"... {len(keys) - most} more"] if len(keys) > most else []
     )
@@ -173,6 +181,8 @@ def _run_one(config_dict: dict, out_dir: str, base_dir: str, retry_failed: bool 
     out = Path(out_dir)
     result_path = out / "result.json"
     config = validate_run_config(config_dict)
+    if config.workers is None:  # the study already runs runs side by side, one a core
+        config = config.model_copy(update={"workers": 1})
     if result_path.is_file():
         try:
             record = read_run_record(result_path)

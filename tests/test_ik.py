@@ -136,3 +136,20 @@ def test_numeric_ik_reaches_every_reachable_allegro_target(allegro_right):
         result = allegro_right.finger_ik(i, tips[:, i])
         assert result.reachable.all(), f"finger {i}: {int((~result.reachable).sum())} missed"
         assert result.residual.max() <= 1e-6
+
+
+def test_numeric_ik_answers_do_not_depend_on_the_batch(allegro_right):
+    """A target's answer is the same alone, in a batch, or in another part of the batch (the
+    restarts are drawn per target): what makes an evaluation split between processes equal to
+    the whole batch's. Targets near and beyond reach, so that restarts and the polish run."""
+    rng = np.random.default_rng(3)
+    tips, _ = allegro_right.tip_jacobians(allegro_right.random_configuration(rng, 12))
+    targets = tips[:, 1] * rng.uniform(0.9, 1.25, size=(12, 1))  # some out of reach
+    whole = allegro_right.finger_ik(1, targets)
+    assert (~whole.reachable).any() and whole.reachable.any()
+    odd = allegro_right.finger_ik(1, targets[1::2])
+    np.testing.assert_array_equal(odd.q, whole.q[1::2])
+    np.testing.assert_array_equal(odd.residual, whole.residual[1::2])
+    for k in (0, 5):
+        alone = allegro_right.finger_ik(1, targets[k])
+        np.testing.assert_array_equal(alone.q[0], whole.q[k])

@@ -358,3 +358,14 @@ def test_the_summary_statistics_match_scipy_computed_from_the_rows():
     by_pair = {(a, b): (float(m), float(p)) for _, _, a, b, _, m, p in tests}
     assert by_pair["hybrid", "pso"][0] > 0.2 and by_pair["hybrid", "pso"][1] < 0.01
     assert by_pair["pso", "pswarm"][1] > 0.01  # no real difference there
+
+
+def test_execution_keys_do_not_make_a_stored_run_differ():
+    """threads and workers change how a run is executed, not its results (test_evaluation_pool):
+    a stored run is not redone for them, and any other key still counts."""
+    from pinograsp.studies import config_changes
+
+    stored = {"seed": 0, "threads": 1, "workers": None, "optimizer": {"method": "cmaes"}}
+    assert config_changes(stored, {**stored, "threads": 2, "workers": 1}) == []
+    changed = {**stored, "workers": 2, "optimizer": {"method": "pso"}}
+    assert config_changes(stored, changed) == ["optimizer.method: 'cmaes' -> 'pso'"]

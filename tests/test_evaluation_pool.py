@@ -1,0 +1,159 @@
+"""Helper processes share a run's batches (pinograsp.evaluation_pool): the same results as one
+process, bit for bit, and nothing lost when a helper fails."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pinograsp.config import load_run_config
+from pinograsp.evaluation_pool import EvaluationHelper, helpers_for, split_batch
+from pinograsp.experiments import run
+from pinograsp.setup import build_setup
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _config(name: str, *overrides: str):
+    return load_run_config(
+        ROOT / "configs" / name,
+        ["validation.enabled=false", "output.figures=false", *overrides],
+    )
+
+
+def _ready_helpers(config, base) -> list[EvaluationHelper]:
+    helpers = helpers_for(2, config.model_dump(), str(base))
+    assert helpers and helpers[0].wait_ready(60), "the helper process did not start"
+    return helpers
+
+
+def _without_execution(record: dict) -> dict:
+    record = json.loads(json.dumps(record))
+    for key in ("wall_time_s", "optimizer_wall_time_s", "timings"):
+        record.pop(key)
+    return record
+
+
+@pytest.mark.parametrize(
+    "name, evaluations", [("paper_parallelepiped.yaml", 2000), ("default.yaml", 800)]
+)
+def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluations):
+    """The paper's configuration and the default (CMA-ES, squeeze): result.json equal key by
+    key with 1 and 2 workers, and the helper really scored part of the batches."""
+    records = {}
+    for workers in (1, 2):
+        config, base = _config(name, f"optimizer.max_evaluations={evaluations}", f"workers={workers}")
+        if workers == 2:
+            _ready_helpers(config, base)
+        records[workers] = run(config, tmp_path / f"w{workers}", base).record.to_dict()
+    split = records[2]["timings"]["workers"]
+    assert split["processes"] == 2 and split["helper_candidates"] > 0, split
+    assert not split["helper_failures"]
+    assert records[1]["timings"]["workers"]["helper_candidates"] == 0
+    assert _without_execution(records[1]) == _without_execution(records[2])
+
+
+@pytest.fixture(scope="module")
+def default_setup():
+    config, base = _config("default.yaml")
+    return config, base, build_setup(config, base).evaluator
+
+
+def _candidates(evaluator, n: int = 42) -> np.ndarray:
+    """Candidates around an approach seed: a mix of feasible and infeasible ones."""
+    from pinograsp.seed import find_seed_grasp
+
+    seed = find_seed_grasp(evaluator, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    span = evaluator.upper - evaluator.lower
+    X = seed.x + rng.normal(size=(n, len(seed.x))) * 0.003 * span
+    return np.clip(X, evaluator.lower, evaluator.upper)
+
+
+def test_a_split_batch_equals_the_whole_and_keeps_its_order(default_setup):
+    config, base, ev = default_setup
+    X = _candidates(ev)
+    ev.attach_helpers([])
+    whole = ev.evaluate_batch(X)
+    many = ev.evaluate_many(X)
+    assert 0 < whole.feasible.sum() < len(X)  # both kinds in the batch
+    ev.attach_helpers(_ready_helpers(config, base))
+    split = ev.evaluate_batch(X)
+    split_many = ev.evaluate_many(X)
+    assert ev.helper_candidates == 2 * len(split_batch(len(X), 2)[1])
+    for field in ("quality", "feasible", "epsilon", "condition_number", "violation"):
+        np.testing.assert_array_equal(getattr(split, field), getattr(whole, field))
+    for a, b in zip(many, split_many, strict=True):
+        assert a.quality == b.quality and a.violations == b.violations
+        np.testing.assert_array_equal(a.x, b.x)
+    ev.detach_helpers()
+
+
+def test_a_helper_that_dies_loses_nothing(default_setup):
+    """Killed between two batches: the next batch is scored here, equal to the whole, and the
+    failure is recorded (result.json's timings.workers)."""
+    config, base, ev = default_setup
+    X = _candidates(ev)
+    ev.attach_helpers([])
+    whole = ev.evaluate_batch(X)
+    helper = EvaluationHelper()
+    helper.configure(config.model_dump(), str(base))
+    assert helper.wait_ready(60)
+    ev.attach_helpers([helper])
+    os.kill(helper._proc.pid, signal.SIGKILL)
+    helper._proc.wait()
+    after = ev.evaluate_batch(X)
+    np.testing.assert_array_equal(after.quality, whole.quality)
+    assert ev.helper_candidates == 0
+    assert len(ev.helper_failures) == 1 and "exited" in ev.helper_failures[0]
+    from pinograsp.experiments import _workers
+
+    assert _workers(ev)["helper_failures"] == ev.helper_failures
+    ev.detach_helpers()
+
+
+def test_a_helper_set_up_for_another_run_is_not_used(default_setup):
+    config, base, ev = default_setup
+    other, _ = _config("default.yaml", "object.name=duck")
+    helper = EvaluationHelper()
+    helper.configure(other.model_dump(), str(base))
+    assert helper.wait_ready(60)
+    ev.attach_helpers([helper])
+    X = _candidates(ev)
+    ev.evaluate_batch(X)
+    assert ev.helper_candidates == 0
+    assert ev.helper_failures and "differs" in ev.helper_failures[0]
+    assert not helper.alive
+    ev.detach_helpers()
+
+
+def test_a_helper_whose_setup_fails_says_why(default_setup):
+    config, base, ev = default_setup
+    broken = config.model_dump()
+    broken["object"] = {"name": None, "path": "no/such/mesh.stl", "scale": 1.0}
+    helper = EvaluationHelper()
+    helper.configure(broken, str(base))
+    assert not helper.wait_ready(60)
+    assert helper.error and "mesh" in helper.error.lower()
+
+
+def test_allegro_split_batches_equal_the_whole():
+    """The numeric IK (Allegro) draws its restarts per target, so a split batch of random
+    candidates (most of them out of reach: restarts and polish run) equals the whole."""
+    config, base = _config("default.yaml", "hand.name=allegro_right")
+    ev = build_setup(config, base).evaluator
+    rng = np.random.default_rng(2)
+    X = ev.lower + rng.random((24, ev.n_variables)) * (ev.upper - ev.lower)
+    X[:, -6:-3] *= 0.3  # palms near the object: some fingers reach
+    whole = ev.evaluate_batch(X)
+    ev.attach_helpers(_ready_helpers(config, base))
+    split = ev.evaluate_batch(X)
+    assert ev.helper_candidates == 12
+    np.testing.assert_array_equal(split.quality, whole.quality)
+    np.testing.assert_array_equal(split.violation, whole.violation)
+    ev.detach_helpers()
