@@ -363,6 +363,32 @@ class GraspEvaluator:
         )
         if np.any(self._capsule_threshold < 0):
             raise PinograspError("penetration_tolerance exceeds a capsule's radius")
+        #: "compiled" (pinograsp.check_kernel) or "python" (the reference, the same verdicts)
+        self.check_backend = "compiled"
+        self._kernel_setup()
+
+    def _kernel_setup(self) -> None:
+        """Constant arrays and output buffers of :func:`pinograsp.check_kernel.check_geometry`."""
+        shapes = self.hand.collision_shapes
+        joints = self._shape_joints
+        self._k_shape_row = np.array([joints.index(s.joint_id) for s in shapes], dtype=np.int64)
+        self._k_placements = np.ascontiguousarray([s.placement for s in shapes], dtype=float)
+        pair_a, pair_b = np.nonzero(self._pair_mask)  # row-major: np.argwhere's order
+        self._k_pair_a, self._k_pair_b = pair_a.astype(np.int64), pair_b.astype(np.int64)
+        self._k_pair_reach = np.ascontiguousarray(self._pair_reach[pair_a, pair_b])
+        self._k_caps = np.array(self._capsule_shapes, dtype=np.int64)
+        self._k_cap_threshold = np.ascontiguousarray(self._capsule_threshold, dtype=float)
+        self._k_others = np.array(self._other_link_shapes, dtype=np.int64)
+        self._k_others_radius = self._shape_radius[self._k_others].copy()
+        self._k_others_required = self._required_gap[self._k_others].copy()
+        S, P = len(shapes), len(pair_a)
+        self._k_poses = np.empty((S, 4, 4))
+        self._k_pair_close = np.zeros(P, dtype=np.bool_)
+        self._k_pair_gap = np.empty(P)
+        self._k_tip_gap = np.empty(self.n_fingers)
+        self._k_cap_closest = np.empty(len(self._k_caps))
+        self._k_other_open = np.zeros(len(self._k_others), dtype=np.bool_)
+        self._k_T = np.eye(4)
 
     # ------------------------------------------------------------------ setup helpers
     def _hand_reach(self) -> float:
@@ -626,8 +652,101 @@ class GraspEvaluator:
     ) -> list[Violation]:
         """Fingertip contact, penetration and finger-collision checks of one candidate.
 
-        Fills ``J_out`` (F, 3, nv) with the contact-point Jacobians (palm axes).
+        Fills ``J_out`` (F, 3, nv) with the contact-point Jacobians (palm axes). The geometry
+        runs compiled (:mod:`pinograsp.check_kernel`) unless ``check_backend`` is ``"python"``
+        or the object answers its queries with coal (the reference paths).
         """
+        if self.check_backend == "python" or self.object.closest_point_backend != "tree":
+            return self._check_python(q, t, R, normals_O, J_out, stop_early)
+        from .check_kernel import check_geometry
+
+        hand, model, data, obj = self.hand, self.hand.model, self._data, self.object
+        tol = self.tolerances
+        r = hand.fingertip_radius
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        tips_P = np.array([data.oMf[f.tip_frame_id].translation for f in hand.fingers])
+        normals_P = normals_O @ R
+        for i, f in enumerate(hand.fingers):
+            J6 = pin.getFrameJacobian(model, data, f.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+            nx, ny, nz = normals_P[i]
+            skew = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
+            J_out[i] = J6[:3] + r * (skew @ J6[3:])
+        omi = data.oMi
+        joint_poses = np.array([omi[j].homogeneous for j in self._shape_joints])
+        T = self._k_T
+        T[:3, :3], T[:3, 3] = R, t
+        tree, pseudo = obj._compiled
+        normals, offsets = obj.hull_planes
+        poses, pair_close, pair_gap = self._k_poses, self._k_pair_close, self._k_pair_gap
+        tip_gap, cap_closest, other_open = self._k_tip_gap, self._k_cap_closest, self._k_other_open
+        stage = check_geometry(
+            T, joint_poses, self._k_shape_row, self._k_placements, self._round_ends,
+            self._round, self._round_radius, self._k_pair_a, self._k_pair_b, self._k_pair_reach,
+            bool(tol.check_finger_collisions), tips_P, float(r), float(tol.contact),
+            self._k_caps, self._k_cap_threshold, 2.5e-4, self._k_others, self._k_others_radius,
+            self._k_others_required, normals, offsets, tree, pseudo, bool(stop_early),
+            poses, pair_close, pair_gap, tip_gap, cap_closest, other_open,
+        )
+        shapes = hand.collision_shapes
+        violations: list[Violation] = []
+        if tol.check_finger_collisions:
+            for m in np.flatnonzero(pair_close):
+                a, b = self._k_pair_a[m], self._k_pair_b[m]
+                d = pair_gap[m]
+                if np.isnan(d):  # a shape that is not round: coal
+                    d = self._coal_pair_distance(poses, a, b)
+                if d <= 0:
+                    name = f"{shapes[a].name}/{shapes[b].name}"
+                    violations.append(Violation("finger_collision", name, float(max(-d, 1e-6))))
+            if stop_early and violations:
+                return violations
+        for i, f in enumerate(hand.fingers):
+            excess = abs(tip_gap[i]) - tol.contact
+            if excess > 0:
+                violations.append(Violation("contact", f.name, float(excess)))
+        if stop_early and violations:
+            return violations
+        if stage != 3:  # the kernel stops early only on a violation found above
+            raise PinograspError(f"the check kernel stopped at stage {stage} without a violation")
+        for j in np.flatnonzero(cap_closest < self._k_cap_threshold):
+            kind = "penetration" if cap_closest[j] < self._capsule_radius[j] else "clearance"
+            size = float(self._k_cap_threshold[j] - cap_closest[j])
+            violations.append(Violation(kind, shapes[self._k_caps[j]].name, size))
+        for j in np.flatnonzero(other_open):
+            k = self._k_others[j]
+            sh = shapes[k]
+            gap = _shape_gap(obj, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
+            required = self._required_gap[k]
+            if gap < required:
+                kind = "penetration" if gap < 0 else "clearance"
+                violations.append(Violation(kind, sh.name, float(required - gap)))
+        return violations
+
+    def _coal_pair_distance(self, poses: np.ndarray, a: int, b: int) -> float:
+        """[m] coal's distance of shapes a and b at their poses (4, 4) (not both round)."""
+        shapes, res = self.hand.collision_shapes, self._dres
+        pa, pb = poses[a], poses[b]
+        res.clear()
+        return coal.distance(
+            shapes[a].geometry,
+            coal.Transform3s(pa[:3, :3], pa[:3, 3]),
+            shapes[b].geometry,
+            coal.Transform3s(pb[:3, :3], pb[:3, 3]),
+            self._dreq,
+            res,
+        )
+
+    def _check_python(
+        self,
+        q: np.ndarray,
+        t: np.ndarray,
+        R: np.ndarray,
+        normals_O: np.ndarray,
+        J_out: np.ndarray,
+        stop_early: bool = False,
+    ) -> list[Violation]:
+        """:meth:`_check` in numpy and coal, a candidate at a time (the reference)."""
         hand, model, data, obj = self.hand, self.hand.model, self._data, self.object
         tol = self.tolerances
         r = hand.fingertip_radius

@@ -141,6 +141,9 @@ class Hand:
         self.fingertip_radius = float(fingertip_radius)
         self.collision_shapes = collision_shapes
         self.ik_kind = ik_kind
+        #: the closed form of :meth:`ik`: "compiled" (pinograsp.ik_kernel) or "numpy" (the
+        #: reference, pinograsp.ik.dlr_finger_ik; the same choices, angles to ~1e-15 rad)
+        self.ik_backend = "compiled"
         self.urdf_path = urdf_path
         self.metadata_path = metadata_path
         self.lower = np.array(model.lowerPositionLimit, dtype=float)
@@ -395,10 +398,24 @@ class Hand:
         p_B = np.concatenate(
             [(p[:, i] - geo.base[:3, 3]) @ geo.base[:3, :3] for i, geo in enumerate(self._dlr)]
         )
-        lengths = np.repeat(np.array([geo.lengths for geo in self._dlr]), n, axis=0)
-        lo = np.repeat(np.array([self.lower[f.q_indices] for f in self.fingers]), n, axis=0)
-        hi = np.repeat(np.array([self.upper[f.q_indices] for f in self.fingers]), n, axis=0)
-        return dlr_finger_ik(p_B, lengths, lo, hi, tolerance=tolerance or 1e-9)
+        lengths, lo, hi = (np.repeat(a, n, axis=0) for a in self._dlr_tables)
+        tolerance = tolerance or 1e-9
+        if self.ik_backend == "numpy":
+            return dlr_finger_ik(p_B, lengths, lo, hi, tolerance=tolerance)
+        from .ik_kernel import dlr_ik_into
+
+        q, residual = np.empty_like(p_B), np.empty(len(p_B))
+        dlr_ik_into(p_B, lengths, lo, hi, 1e-10, tolerance, q, residual)
+        return FingerIKResult(q=q, reachable=residual <= tolerance, residual=residual)
+
+    @cached_property
+    def _dlr_tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(F, 3) each finger's lengths, lower and upper limits, for :meth:`_dlr_hand_ik`."""
+        return (
+            np.array([geo.lengths for geo in self._dlr], dtype=float),
+            np.array([self.lower[f.q_indices] for f in self.fingers]),
+            np.array([self.upper[f.q_indices] for f in self.fingers]),
+        )
 
     def ik(
         self, p_tips: np.ndarray, palm: PalmPose | None = None, **kwargs

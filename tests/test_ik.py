@@ -153,3 +153,22 @@ def test_numeric_ik_answers_do_not_depend_on_the_batch(allegro_right):
     for k in (0, 5):
         alone = allegro_right.finger_ik(1, targets[k])
         np.testing.assert_array_equal(alone.q[0], whole.q[k])
+
+
+def test_compiled_closed_form_equals_the_numpy_reference(dlr):
+    """Hand.ik's compiled closed form (pinograsp.ik_kernel) against pinograsp.ik.dlr_finger_ik on
+    20,000 configurations x 5 fingers, near and beyond reach: the same reach verdicts, the same
+    chosen solution (angles to 1e-12 rad), residuals to 1e-12 m."""
+    rng = np.random.default_rng(7)
+    tips, _ = dlr.tip_jacobians(dlr.random_configuration(rng, 20000))
+    targets = tips * rng.uniform(0.8, 1.2, size=(20000, 1, 1)) + rng.normal(size=tips.shape) * 0.01
+    q, reachable, residual = dlr.ik(targets)
+    dlr.ik_backend = "numpy"
+    try:
+        q_ref, reachable_ref, residual_ref = dlr.ik(targets)
+    finally:
+        dlr.ik_backend = "compiled"
+    assert 0.2 < reachable.mean() < 0.8
+    np.testing.assert_array_equal(reachable, reachable_ref)
+    np.testing.assert_allclose(q, q_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(residual, residual_ref, rtol=0, atol=1e-12)
