@@ -7,8 +7,9 @@ Two methods (``seed_grasp.method``):
   turned onto it, a random roll about it), is backed off until the palm clears the object, and
   every finger closes along its own joint path (each joint from its opening limit to its closing
   limit; joints that move the fingertip sideways stay at mid-range) until its fingertip sphere
-  touches the surface. The touching contacts are scored by the full evaluator (one evaluation an
-  approach).
+  touches the surface; a closing in which fingers cross or a link cuts into the object is
+  discarded (as GraspIt!'s auto-grasp stops at any collision). The touching contacts are scored by
+  the full evaluator (one evaluation an approach).
 - ``random`` (the paper's "initial force-closure grasp by trial and error", kept for the paper's
   configurations): see below.
 
@@ -300,6 +301,7 @@ def approach_and_close(
     steps: int = 24,
     standoff_step: float = 0.006,
     clearance: float = 0.002,
+    blocked_by_links: bool = True,
 ):
     """One approach: the candidate vector whose fingertips touch the object, or None.
 
@@ -309,7 +311,9 @@ def approach_and_close(
     first stand-off where the palm clears the object by ``clearance`` at the open hand and every
     finger, closing along its path, touches with its fingertip sphere, the touches are the
     contacts (the farthest such stand-off: the fingers reach out, their links stay clear).
-    None when no stand-off works.
+    With ``blocked_by_links``, a closing in which fingers cross each other or a link cuts into
+    the object (the evaluator's geometric checks of the touching configuration) is no grasp
+    either. None when no stand-off works.
     """
     from .evaluation import shape_distances
 
@@ -347,6 +351,16 @@ def approach_and_close(
             surface.faces == chart.removed_face
         ):
             return None
+        if blocked_by_links:
+            # the closing as GraspIt!'s auto-grasp simulates it: a finger that crosses another or
+            # pushes a link into the object has not closed onto its fingertip contact
+            q_touch = Q[0].copy()
+            for i, f in enumerate(hand.fingers):
+                j = f.q_indices
+                q_touch[j] = Q[first[i] - 1, j] + a[i, 0] * (Q[first[i], j] - Q[first[i] - 1, j])
+            kinds = {v.kind for v in evaluator.check_configuration(q_touch, palm, surface.normals)}
+            if kinds & {"finger_collision", "penetration"}:
+                return None
         coords = chart.inverse(surface.points, surface.faces)
         return evaluator.encode(coords, palm)
     return None
@@ -356,7 +370,7 @@ def approach_seed_grasp(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
     max_poses: int = SEED_DEFAULTS["max_poses"],
-    polish_every: int = 10,
+    polish_every: int = 40,
     polish_rounds: int = 12,
     polish_population: int = 16,
     progress: bool | None = None,
@@ -365,6 +379,9 @@ def approach_seed_grasp(
 
     Every ``polish_every`` approaches (and at once for a force-closure grasp that only lacks its
     squeeze) the best candidate so far is polished by the local search of the random method.
+    Approaches cost no evaluation until one touches with every fingertip; polishing a candidate
+    that is not force closure rarely succeeds (2 of 11 on the duck), hence the long interval
+    (``docs/performance.md``: 10 -> 40 took the DLR duck's median from 213 to 162 evaluations).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses`` approaches.

@@ -83,3 +83,33 @@ def test_the_allegro_hand_gets_a_seed_grasp(allegro_right):
         assert seed.result.feasible and seed.result.epsilon > 0
         assert seed.evaluations < 2000
         assert len(seed.result.contacts) == 4
+
+
+def test_a_closing_blocked_by_its_links_is_no_approach():
+    """GraspIt!-like closing: a finger that crosses another or pushes a link into the object
+    has not closed onto its contact. 300 approaches on the duck: with the check, few returned
+    candidates show finger collisions or link penetration once evaluated (the evaluator's IK
+    may pick another branch); without it, half of them do."""
+    from pinograsp.config import validate_run_config
+    from pinograsp.setup import build_setup
+
+    ev = build_setup(validate_run_config({"object": {"name": "duck"}})).evaluator
+    obj, motion = ev.object, closing_motion(ev.hand)
+    share = {}
+    for blocked in (True, False):
+        rng = np.random.default_rng(0)
+        returned = bad = 0
+        for _ in range(300):
+            face = int(rng.integers(len(obj.faces)))
+            point = obj.vertices[obj.faces[face]].mean(axis=0)
+            roll = float(rng.uniform(-3, 3))
+            x = approach_and_close(
+                ev, motion, point, obj.face_normals[face], roll, blocked_by_links=blocked
+            )
+            if x is None:
+                continue
+            returned += 1
+            kinds = {v.kind for v in ev.evaluate(np.clip(x, ev.lower, ev.upper)).violations}
+            bad += bool(kinds & {"finger_collision", "penetration"})
+        share[blocked] = bad / returned
+    assert share[True] <= 0.15 and share[False] >= 0.3, share
