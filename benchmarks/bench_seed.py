@@ -1,7 +1,7 @@
 """Evaluations and time of the seed-grasp search (prints figures; not a test).
 
     python benchmarks/bench_seed.py [--seeds 20] [--first-seed 0] [--hands dlr_hit2 allegro_right]
-        [--objects parallelepiped duck] [--method approach]
+        [--objects parallelepiped duck] [--method approach] [--polish-every 40] [--keep-blocked]
 
 For each hand and object, the default configuration's seed search (approach and close, unless
 ``--method random``) over the seeds: the evaluations it spent (median, max) and how many found a
@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from pinograsp.config import validate_run_config
-from pinograsp.seed import NoFeasibleGraspError, find_seed_grasp
+from pinograsp.seed import NoFeasibleGraspError, approach_seed_grasp, find_seed_grasp
 from pinograsp.setup import build_setup
 
 
@@ -28,7 +28,17 @@ def main() -> None:
     parser.add_argument("--objects", nargs="+", default=["parallelepiped", "duck"])
     parser.add_argument("--method", default="approach", choices=["approach", "random"])
     parser.add_argument("--max-poses", type=int, default=2000)
+    parser.add_argument(
+        "--polish-every", type=int, default=None, help="approach: approaches between polishes"
+    )
+    parser.add_argument(
+        "--keep-blocked", action="store_true",
+        help="approach: keep closings in which fingers cross or links cut in (session 6's seed)",
+    )
     args = parser.parse_args()
+    options = {} if args.polish_every is None else {"polish_every": args.polish_every}
+    if args.keep_blocked:
+        options["blocked_by_links"] = False
     for hand in args.hands:
         for obj in args.objects:
             config = validate_run_config({"hand": {"name": hand}, "object": {"name": obj}})
@@ -37,12 +47,15 @@ def main() -> None:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
                 start = time.perf_counter()
                 try:
-                    s = find_seed_grasp(
-                        setup.evaluator,
-                        np.random.default_rng(seed),
-                        max_poses=args.max_poses,
-                        method=args.method,
-                    )
+                    rng = np.random.default_rng(seed)
+                    if args.method == "approach":
+                        s = approach_seed_grasp(
+                            setup.evaluator, rng, max_poses=args.max_poses, **options
+                        )
+                    else:
+                        s = find_seed_grasp(
+                            setup.evaluator, rng, max_poses=args.max_poses, method=args.method
+                        )
                     spent.append(s.evaluations)
                     found += 1
                 except NoFeasibleGraspError as exc:

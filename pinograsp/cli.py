@@ -75,6 +75,22 @@ _OBJECTIVE_NOTES = {
 }
 
 
+def _paper_reading_line(r) -> str:
+    """The run's initial and final grasps in the reading that reaches the paper's values."""
+    from .paper_readings import PAPER_VALUES, linf_reading
+
+    mu, edges = r.objective["mu"], r.objective["num_edges"]
+    values = [
+        linf_reading(g.points, g.normals, g.condition, mu, edges) for g in (r.initial, r.final)
+    ]
+    paper = PAPER_VALUES.get(r.object.name)
+    tail = f" (the paper: {paper[0]} -> {paper[1]})" if paper else ""
+    return (
+        f"  the same grasps read as 1000 eps_Linf(L = 1 m) - 1/n_c (each normal force <= 1): "
+        f"{values[0]:.4g} -> {values[1]:.4g}{tail}"
+    )
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_run_config
     from .experiments import run
@@ -100,6 +116,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     if r.objective["kind"] in _OBJECTIVE_NOTES:
         print(_OBJECTIVE_NOTES[r.objective["kind"]])
+    if r.objective["kind"] == "paper" and f is not None and f.feasible and i.feasible:
+        print(_paper_reading_line(r))
     v = r.validation
     if v is not None:
         tried = len(v.get("candidates", []))

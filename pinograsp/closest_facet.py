@@ -110,3 +110,19 @@ def epsilons(W: np.ndarray, threads: int = 1) -> np.ndarray:
     for b in np.flatnonzero(status == FAILED):
         eps[b] = epsilon_of_wrenches(W[b])
     return eps
+
+
+def epsilon_linf(W_per_contact: np.ndarray) -> float:
+    """epsilon of the L-infinity wrench set (the Minkowski sum over contacts of conv({0} u W_i),
+    W_per_contact (k, m, 6)) by the expanding polytope on the sum's support function; equal to
+    :func:`pinograsp.quality.epsilon_linf_hull` (the sum's full hull); a set it cannot decide
+    goes there."""
+    from .closest_facet_kernel import closest_facet_minkowski
+    from .quality import epsilon_linf_hull
+
+    Wc = np.ascontiguousarray(W_per_contact, dtype=float)
+    info = np.zeros(2, dtype=np.int64)
+    status, offset = closest_facet_minkowski(Wc, CERTIFICATE_RTOL, np.empty(6), info)
+    if status == FAILED:
+        return epsilon_linf_hull(Wc)
+    return float(-offset) if status == CERTIFIED and offset < 0 else 0.0

@@ -182,7 +182,17 @@ def _hull_vertices(points: np.ndarray) -> np.ndarray:
 
 
 def epsilon_linf(W_per_contact: np.ndarray) -> float:
-    """epsilon of the Minkowski sum over contacts of conv({0} u W_i), W_per_contact (k, m, 6)."""
+    """epsilon of the Minkowski sum over contacts of conv({0} u W_i), W_per_contact (k, m, 6):
+    the expanding polytope on the sum's support function (:func:`pinograsp.closest_facet.
+    epsilon_linf`, milliseconds), equal to :func:`epsilon_linf_hull` (seconds)."""
+    from .closest_facet import epsilon_linf as by_support
+
+    return by_support(W_per_contact)
+
+
+def epsilon_linf_hull(W_per_contact: np.ndarray) -> float:
+    """:func:`epsilon_linf` from the sum's full hull: the sums of the contacts' vertex sets,
+    pruned to hull vertices after each contact, then qhull (the reference)."""
     acc = np.zeros((1, W_per_contact.shape[-1]))
     for W_i in W_per_contact:
         # equal generators (all m edges of a frictionless contact) would multiply the points

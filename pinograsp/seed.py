@@ -374,6 +374,7 @@ def approach_seed_grasp(
     polish_rounds: int = 12,
     polish_population: int = 16,
     progress: bool | None = None,
+    blocked_by_links: bool = True,
 ) -> SeedResult:
     """Approach-and-close seed grasps until one is feasible (see the module docstring).
 
@@ -409,6 +410,7 @@ def approach_seed_grasp(
                 point,
                 obj.face_normals[face],
                 roll=float(rng.uniform(-np.pi, np.pi)),
+                blocked_by_links=blocked_by_links,
             )
             if show and pose % 10 == 0:
                 sys.stderr.write(f"\rseed grasp: {pose} approaches, {evaluations} evaluations")

@@ -516,6 +516,16 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "objective 'paper': the paper's eq. 1 read literally" in out
     assert "docs/paper_reproduction.md" in out
+    # the reading that reaches the paper's values, beside the literal one, for these grasps
+    from pinograsp.paper_readings import linf_reading
+    from pinograsp.record import read_run_record
+
+    r = read_run_record(tmp_path / "p" / "result.json")
+    shown = [linf_reading(g.points, g.normals, g.condition, 0.4, 8) for g in (r.initial, r.final)]
+    assert (
+        f"1000 eps_Linf(L = 1 m) - 1/n_c (each normal force <= 1): {shown[0]:.4g} -> "
+        f"{shown[1]:.4g} (the paper: 11.08 -> 26.38)" in out
+    )
     assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
                    "--set", "validation.enabled=false") == 0
     assert "read literally" not in capsys.readouterr().out  # the default needs no such note

@@ -143,7 +143,7 @@ def test_linf_cube_frictionless_by_hand():
     c = 0.5
     p, n = cube_frictionless(c)
     eps = ferrari_canny(p, n, mu=0.0, torque_scale=1.0, norm="Linf")
-    assert eps == pytest.approx(2 * c / np.sqrt(1 + c**2), abs=1e-6)
+    assert eps == pytest.approx(2 * c / np.sqrt(1 + c**2), abs=1e-12)
 
 
 def test_linf_zonotope_equals_its_facet_enumeration():
@@ -170,7 +170,39 @@ def test_linf_zonotope_equals_its_facet_enumeration():
                 best = min(best, np.maximum(0.0, W @ u).sum())
         assert best > 0.05  # force closure (0.08 here)
         eps = ferrari_canny(p, n, mu=0.0, torque_scale=1.0, norm="Linf")
-        assert eps == pytest.approx(best, abs=1e-6)
+        assert eps == pytest.approx(best, abs=1e-12)
+
+
+def test_linf_by_support_equals_the_hull_of_every_vertex_sum():
+    """The expanding polytope on the Minkowski sum's support function against qhull (no joggle)
+    on the full sum: every choice of one of {0, w_i1..w_i4} per contact, 5^4 = 625 points, for
+    25 random four-contact grasps of the duck (force closure or not); and the pruned-hull
+    reference (joggled) on one of them, to 1e-6 of the scale."""
+    from itertools import product
+
+    from scipy.spatial import ConvexHull
+
+    from pinograsp.charts import make_chart
+    from pinograsp.objects import load_object
+    from pinograsp.quality import epsilon_linf, epsilon_linf_hull
+
+    duck = load_object("duck")
+    chart = make_chart("direction", duck)
+    rng = np.random.default_rng(0)
+    closure = 0
+    for _ in range(25):
+        s = chart.map(chart.sample(rng, 4))
+        W = primitive_wrenches(s.points, s.normals, 0.4, 4, 1.0).reshape(4, 4, 6)
+        sums = np.array([sum(c) for c in product(*[np.vstack([np.zeros(6), w]) for w in W])])
+        scale = np.abs(sums).max()
+        planes = ConvexHull(sums / scale, qhull_options="Qt").equations
+        exact = -planes[:, 6].max() * scale if (planes[:, 6] < 0).all() else 0.0
+        eps = epsilon_linf(W)
+        assert eps == pytest.approx(max(exact, 0.0), abs=1e-9 * scale)
+        closure += exact > 0
+        if exact > 0 and closure == 1:
+            assert epsilon_linf_hull(W) == pytest.approx(exact, abs=1e-6 * scale)
+    assert 3 <= closure <= 22  # both kinds among the grasps
 
 
 def test_linf_at_least_l1():

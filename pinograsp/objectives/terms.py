@@ -77,7 +77,7 @@ TERMS: dict[str, ObjectiveTerm] = {
         ),
         ObjectiveTerm(
             "epsilon_linf",
-            "Ferrari-Canny Linf epsilon (each normal force <= 1); seconds per grasp, see "
+            "Ferrari-Canny Linf epsilon (each normal force <= 1); a few ms a grasp, see "
             "docs/quality.md",
             _epsilon_linf,
         ),
