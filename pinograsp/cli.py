@@ -63,8 +63,8 @@ _OBJECTIVE_NOTES = {
     "paper": (
         "  (objective 'paper': the paper's eq. 1 read literally, Q = eps - 1000/n_c; every grasp "
         "found scores below 0 and the term rewards a larger n_c,\n   so the search trades "
-        "manipulability for epsilon. Of seven readings of its normalisation only\n   1000 "
-        "eps_Linf(L = 1 m) - 1/n_c puts the paper's 11.08 -> 26.38 within reach: "
+        "manipulability for epsilon. Of the readings of its normalisation evaluated only\n   "
+        "1000 eps_Linf(L = 1 m) - 1/n_c puts the paper's 11.08 -> 26.38 within reach (below): "
         "docs/paper_reproduction.md.\n   For grasps to use: configs/default.yaml (the 'weighted' "
         "objective, CMA-ES))"
     ),

@@ -23,10 +23,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pinograsp.objects import load_object  # noqa: E402
+from pinograsp.paper_readings import PAPER_VALUES as PAPER  # noqa: E402
 from pinograsp.quality import ferrari_canny  # noqa: E402
 from pinograsp.record import RunRecordError, read_run_record  # noqa: E402
-
-PAPER = {"parallelepiped": (11.08, 26.38), "duck": (13.036, 21.85)}
 
 
 def readings(obj) -> dict:
@@ -51,6 +50,8 @@ def readings(obj) -> dict:
             lambda p, n, nc: 1000 * eps(p, n, r_max) - 1 / nc,
         "1000 eps_Linf(L = 1 m, 4 edges) - 1/n_c (unit normal forces)":
             lambda p, n, nc: 1000 * eps(p, n, 1.0, "Linf", 4) - 1 / nc,
+        "1000 eps_Linf(L = 1 m, 8 edges) - 1/n_c (unit normal forces; what a `paper` run prints)":
+            lambda p, n, nc: 1000 * eps(p, n, 1.0, "Linf", 8) - 1 / nc,
         "eps_L1(L = r_max) + 1000/n_c (the n_c term's sign flipped)":
             lambda p, n, nc: eps(p, n, r_max) + 1000 / nc,
     }
