@@ -205,10 +205,11 @@ def test_capsule_and_sphere_pair_distances_equal_coal():
 
 @pytest.mark.parametrize("name", ["parallelepiped", "duck"])
 def test_the_fast_path_equals_the_reference_path(name):
-    """The shipped evaluator (compiled closest points, highspy, expanding polytope) and the
-    reference one (coal point queries, scipy's linprog, qhull) agree on 252 candidates around the
-    best-known grasp: the same feasibility and violations (kind and where; sizes to 1e-12 m),
-    epsilon and Q to 1e-9, n_c exactly (``tools/evaluator_equality.py`` runs 10,000)."""
+    """The shipped evaluator (compiled closest points, checks and closed-form IK, highspy,
+    expanding polytope) and the reference one (coal point queries, the numpy/coal checks, numpy's
+    closed form, scipy's linprog, qhull) agree on 252 candidates around the best-known grasp: the
+    same feasibility and violations (kind and where; sizes to 1e-12 m), epsilon and Q to 1e-9,
+    n_c to 1e-9 of itself (``tools/evaluator_equality.py`` runs 10,000)."""
     from pinograsp.best_known import load_best_known
     from pinograsp.config import validate_run_config
     from pinograsp.setup import build_setup
@@ -219,6 +220,9 @@ def test_the_fast_path_equals_the_reference_path(name):
     ).evaluator
     ref.object.closest_point_backend = "coal"
     ref.planner.lp_solver = "scipy"
+    ref.check_backend = "python"
+    ref.hand.ik_backend = "numpy"
+    assert ref.hand is not fast.hand
     x0 = np.array(load_best_known("dlr_hit2", name).feasible["x"])
     rng = np.random.default_rng(1)
     span = fast.upper - fast.lower
@@ -235,7 +239,7 @@ def test_the_fast_path_equals_the_reference_path(name):
         # sizes to rounding: coal's and the tree's closest points differ by ~1e-17 m
         assert all(abs(m[2] - t[2]) < 1e-12 for m, t in zip(mine, theirs, strict=True))
         assert abs(u.epsilon - v.epsilon) < 1e-9 and abs(u.quality - v.quality) < 1e-9
-        assert u.condition_number == v.condition_number
+        assert u.condition_number == pytest.approx(v.condition_number, rel=1e-9)
     fast.close()
     ref.close()
 

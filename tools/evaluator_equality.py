@@ -3,8 +3,9 @@
     python tools/evaluator_equality.py [--candidates 10000] [--objects parallelepiped duck]
 
 Two evaluators of the default configuration (DLR/HIT II), one as shipped (closest points from the
-compiled AABB tree, the squeeze LP through highspy, epsilon from the expanding polytope) and one
-on the reference path (coal's point queries, scipy's linprog, qhull's full hull), score the same
+compiled AABB tree, the compiled geometric checks and closed-form IK, the squeeze LP through
+highspy, epsilon from the expanding polytope) and one on the reference path (coal's point
+queries, the numpy/coal checks, numpy's closed form, scipy's linprog, qhull's full hull), score the same
 candidates: a third uniformly random in the box, the rest Gaussian perturbations (0.01 % to 2 % of
 the box) of the stored best-known grasp, so that every check is reached. For each candidate the
 feasibility, the set of violations (kind and where), their sizes, epsilon, n_c and Q are compared.
@@ -76,7 +77,9 @@ def evaluators(object_name: str):
     reference = build_setup(ref_config).evaluator
     reference.object.closest_point_backend = "coal"
     reference.planner.lp_solver = "scipy"
-    assert reference.object is not fast.object
+    reference.check_backend = "python"
+    reference.hand.ik_backend = "numpy"
+    assert reference.object is not fast.object and reference.hand is not fast.hand
     return fast, reference
 
 
