@@ -453,6 +453,7 @@ class GraspEvaluator:
         from .evaluation_pool import evaluator_signature
 
         self._helpers = list(helpers)
+        self.helper_processes = len(self._helpers)
         self._signature = evaluator_signature(self)
         self.helper_candidates = 0
         self.helper_failures: list[str] = []
@@ -494,6 +495,7 @@ class GraspEvaluator:
             for helper, _ in sent:  # an answer may still be on its way: not reusable
                 if helper._pending:
                     helper.close()
+                    self._helpers.remove(helper)  # ended on purpose, not a failure
             raise
         self._note_failed_helpers()
         return _merge(len(X), scored, details)

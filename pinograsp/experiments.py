@@ -332,9 +332,8 @@ def _run_stages(
 
 def _workers(ev) -> dict:
     """How the run's batches were shared between processes (result.json ``timings.workers``)."""
-    helpers = getattr(ev, "_helpers", [])
     return {
-        "processes": 1 + len(helpers) + len(getattr(ev, "helper_failures", [])),
+        "processes": 1 + int(getattr(ev, "helper_processes", 0)),
         "helper_candidates": int(getattr(ev, "helper_candidates", 0)),
         "helper_failures": list(getattr(ev, "helper_failures", [])),
     }

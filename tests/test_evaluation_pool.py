@@ -157,3 +157,34 @@ def test_allegro_split_batches_equal_the_whole():
     np.testing.assert_array_equal(split.quality, whole.quality)
     np.testing.assert_array_equal(split.violation, whole.violation)
     ev.detach_helpers()
+
+
+def test_an_interrupt_mid_batch_ends_the_helper_without_calling_it_a_failure(
+    default_setup, monkeypatch
+):
+    """Ctrl-C while the helper scores its share: the helper, whose answer may still come, is
+    ended and dropped (not recorded as a failure), the interrupt goes on, and the next batch is
+    scored here."""
+    from pinograsp.evaluation import GraspEvaluator
+    from pinograsp.experiments import _workers
+
+    config, base, ev = default_setup
+    X = _candidates(ev)
+    helper = EvaluationHelper()
+    helper.configure(config.model_dump(), str(base))
+    assert helper.wait_ready(60)
+    ev.attach_helpers([helper])
+    original = GraspEvaluator._run_local
+
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(GraspEvaluator, "_run_local", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        ev.evaluate_batch(X)
+    monkeypatch.setattr(GraspEvaluator, "_run_local", original)
+    assert not helper.alive
+    after = ev.evaluate_batch(X)
+    assert len(after.quality) == len(X)
+    assert _workers(ev) == {"processes": 2, "helper_candidates": 0, "helper_failures": []}
+    ev.detach_helpers()
