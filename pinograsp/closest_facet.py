@@ -34,8 +34,9 @@ CERTIFIED, FLAT, FAILED = 0, 1, 2
 #: the certificate's tolerance, relative to the largest ||w|| (qhull's joggle is ~1e-11)
 CERTIFICATE_RTOL = 1e-10
 
-#: the most wrenches a set may have on the compiled path (vertex sets are 64-bit masks)
-MAX_WRENCHES = 64
+#: the most wrenches a set may have on the compiled path (``closest_facet_kernel.MAX_POINTS``:
+#: a ridge is keyed by its five point indices, 12 bits each)
+MAX_WRENCHES = 4096
 
 _pools: dict = {}
 

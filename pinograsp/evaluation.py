@@ -662,18 +662,10 @@ class GraspEvaluator:
             return self._check_python(q, t, R, normals_O, J_out, stop_early)
         from .check_kernel import check_geometry
 
-        hand, model, data, obj = self.hand, self.hand.model, self._data, self.object
+        hand, data, obj = self.hand, self._data, self.object
         tol = self.tolerances
         r = hand.fingertip_radius
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        tips_P = np.array([data.oMf[f.tip_frame_id].translation for f in hand.fingers])
-        normals_P = normals_O @ R
-        for i, f in enumerate(hand.fingers):
-            J6 = pin.getFrameJacobian(model, data, f.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
-            nx, ny, nz = normals_P[i]
-            skew = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
-            J_out[i] = J6[:3] + r * (skew @ J6[3:])
+        tips_P = self._kinematics(q, R, normals_O, J_out)
         omi = data.oMi
         joint_poses = np.array([omi[j].homogeneous for j in self._shape_joints])
         T = self._k_T
@@ -715,15 +707,39 @@ class GraspEvaluator:
             kind = "penetration" if cap_closest[j] < self._capsule_radius[j] else "clearance"
             size = float(self._k_cap_threshold[j] - cap_closest[j])
             violations.append(Violation(kind, shapes[self._k_caps[j]].name, size))
-        for j in np.flatnonzero(other_open):
-            k = self._k_others[j]
+        return violations + self._coal_shape_violations(self._k_others[other_open], poses)
+
+    def _coal_shape_violations(self, indices, poses: np.ndarray) -> list[Violation]:
+        """Penetration / clearance of the link shapes ``indices`` that are neither spheres nor
+        capsules, by coal (:func:`_shape_gap`), at their poses (S, 4, 4)."""
+        shapes, out = self.hand.collision_shapes, []
+        for k in indices:
             sh = shapes[k]
-            gap = _shape_gap(obj, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
+            gap = _shape_gap(self.object, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
             required = self._required_gap[k]
             if gap < required:
                 kind = "penetration" if gap < 0 else "clearance"
-                violations.append(Violation(kind, sh.name, float(required - gap)))
-        return violations
+                out.append(Violation(kind, sh.name, float(required - gap)))
+        return out
+
+    def _kinematics(
+        self, q: np.ndarray, R: np.ndarray, normals_O: np.ndarray, J_out: np.ndarray
+    ) -> np.ndarray:
+        """Pinocchio's FK at q (into the evaluator's data) and the contact-point Jacobians into
+        ``J_out`` (F, 3, nv; palm axes: the fingertip centre's, moved to the contact r along
+        -n); returns the fingertip centres (F, 3), palm frame."""
+        hand, model, data = self.hand, self.hand.model, self._data
+        r = hand.fingertip_radius
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        tips_P = np.array([data.oMf[f.tip_frame_id].translation for f in hand.fingers])
+        normals_P = normals_O @ R
+        for i, f in enumerate(hand.fingers):
+            J6 = pin.getFrameJacobian(model, data, f.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
+            nx, ny, nz = normals_P[i]
+            skew = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
+            J_out[i] = J6[:3] + r * (skew @ J6[3:])
+        return tips_P
 
     def _coal_pair_distance(self, poses: np.ndarray, a: int, b: int) -> float:
         """[m] coal's distance of shapes a and b at their poses (4, 4) (not both round)."""
@@ -749,19 +765,11 @@ class GraspEvaluator:
         stop_early: bool = False,
     ) -> list[Violation]:
         """:meth:`_check` in numpy and coal, a candidate at a time (the reference)."""
-        hand, model, data, obj = self.hand, self.hand.model, self._data, self.object
+        hand, data, obj = self.hand, self._data, self.object
         tol = self.tolerances
         r = hand.fingertip_radius
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         violations: list[Violation] = []
-        tips_P = np.array([data.oMf[f.tip_frame_id].translation for f in hand.fingers])
-        normals_P = normals_O @ R
-        for i, f in enumerate(hand.fingers):
-            J6 = pin.getFrameJacobian(model, data, f.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
-            nx, ny, nz = normals_P[i]
-            skew = np.array([[0.0, -nz, ny], [nz, 0.0, -nx], [-ny, nx, 0.0]])
-            J_out[i] = J6[:3] + r * (skew @ J6[3:])
+        tips_P = self._kinematics(q, R, normals_O, J_out)
         tips_O = tips_P @ R.T + t
 
         # poses of every collision shape in the object frame
@@ -805,14 +813,7 @@ class GraspEvaluator:
         if others:  # broad phase: shapes that a convex-hull plane keeps far enough need no query
             bound = obj.distance_lower_bound(poses[others, :3, 3]) - self._shape_radius[others]
             others = [k for k, b in zip(others, bound, strict=True) if b < self._required_gap[k]]
-        for k in others:
-            sh = shapes[k]
-            gap = _shape_gap(obj, sh.geometry, poses[k], self._dreq, self._dres, self._eye)
-            required = self._required_gap[k]
-            if gap < required:
-                kind = "penetration" if gap < 0 else "clearance"
-                violations.append(Violation(kind, sh.name, float(required - gap)))
-        return violations
+        return violations + self._coal_shape_violations(others, poses)
 
     def _finger_collisions(self, poses: np.ndarray, ends: np.ndarray) -> list[Violation]:
         """Shapes of different fingers that touch (broad phase on bounding spheres, then coal)."""
@@ -834,21 +835,8 @@ class GraspEvaluator:
                 - self._round_radius[a]
                 - self._round_radius[b]
             )
-        res = self._dres
         for j, (a, b) in enumerate(close):
-            if round_pair[j]:
-                d = gaps[j]
-            else:
-                pa, pb = poses[a], poses[b]
-                res.clear()
-                d = coal.distance(
-                    shapes[a].geometry,
-                    coal.Transform3s(pa[:3, :3], pa[:3, 3]),
-                    shapes[b].geometry,
-                    coal.Transform3s(pb[:3, :3], pb[:3, 3]),
-                    self._dreq,
-                    res,
-                )
+            d = gaps[j] if round_pair[j] else self._coal_pair_distance(poses, a, b)
             if d <= 0:
                 name = f"{shapes[a].name}/{shapes[b].name}"
                 out.append(Violation("finger_collision", name, float(max(-d, 1e-6))))

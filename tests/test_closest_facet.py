@@ -102,11 +102,25 @@ def test_degenerate_sets_give_what_the_full_hull_gives():
     assert cf.epsilons(W[None])[0] == pytest.approx(epsilon_of_wrenches(W), abs=1e-9)
 
 
-def test_more_wrenches_than_the_compiled_path_takes_go_to_qhull():
-    W = np.random.default_rng(2).normal(size=(2, cf.MAX_WRENCHES + 16, 6))
-    np.testing.assert_allclose(cf.epsilons(W), [epsilon_of_wrenches(w) for w in W], atol=1e-9)
-    status, *_ = cf.closest_facets(W)
+def test_more_wrenches_than_the_compiled_path_takes_go_to_qhull(monkeypatch):
+    from pinograsp import closest_facet_kernel as kernel
+
+    assert cf.MAX_WRENCHES == kernel.MAX_POINTS
+    too_many = np.random.default_rng(2).normal(size=(1, kernel.MAX_POINTS + 1, 6))
+    status, *_ = cf.closest_facets(too_many)  # refused before any work
     assert (status == cf.FAILED).all()
+    monkeypatch.setattr(cf, "MAX_WRENCHES", 40)  # epsilons sends larger sets to qhull
+    W = np.random.default_rng(2).normal(size=(2, 56, 6))
+    np.testing.assert_allclose(cf.epsilons(W), [epsilon_of_wrenches(w) for w in W], atol=1e-9)
+
+
+def test_sets_of_more_than_64_wrenches_stay_on_the_compiled_path():
+    """Ridges are keyed by their point indices, not by 64-bit masks: 200 wrenches are certified
+    and equal qhull's epsilon."""
+    W = np.random.default_rng(5).normal(size=(3, 200, 6)) + 0.1
+    status, *_ = cf.closest_facets(W)
+    assert (status == cf.CERTIFIED).all()
+    np.testing.assert_allclose(cf.epsilons(W), [epsilon_of_wrenches(w) for w in W], atol=1e-9)
 
 
 def test_the_answer_does_not_depend_on_the_number_of_threads():
