@@ -461,6 +461,8 @@ class GraspEvaluator:
     def detach_helpers(self) -> list:
         """Stop using helper processes; returns the ones still alive."""
         helpers = [h for h in getattr(self, "_helpers", []) if h.alive]
+        for helper in getattr(self, "_helpers", []):
+            helper.in_use = False  # free for the next run
         self._helpers = []
         return helpers
 

@@ -123,6 +123,8 @@ class EvaluationHelper:
         self._pending = False
         self._configured: Any = None
         self._setup_thread: threading.Thread | None = None
+        #: attached to an evaluator (one evaluator at a time may use a helper)
+        self.in_use = False
 
     # ------------------------------------------------------------------ state
     @property
@@ -227,13 +229,21 @@ _helpers: list[EvaluationHelper] = []
 _lock = threading.Lock()
 
 
-def helpers_for(workers: int, config_dump: dict, base_dir: str) -> list[EvaluationHelper]:
-    """``workers - 1`` helpers set up (asynchronously) for a run; live ones are reused."""
+def helpers_for(
+    workers: int, config_dump: dict, base_dir: str, reserve: bool = True
+) -> list[EvaluationHelper]:
+    """``workers - 1`` helpers set up (asynchronously) for a run; live free ones are reused.
+    ``reserve``: mark them in use until the evaluator that gets them detaches them (False: only
+    start and set them up, e.g. ahead of a run)."""
     with _lock:
         _helpers[:] = [h for h in _helpers if h.alive and not h._pending]
-        while len(_helpers) < workers - 1:
-            _helpers.append(EvaluationHelper())
-        chosen = _helpers[: workers - 1]
+        free = [h for h in _helpers if not h.in_use]
+        while len(free) < workers - 1:  # another evaluator (thread) may hold some
+            free.append(EvaluationHelper())
+            _helpers.append(free[-1])
+        chosen = free[: workers - 1]
+        for helper in chosen:
+            helper.in_use = reserve
     for helper in chosen:
         try:
             helper.configure(config_dump, base_dir)

@@ -26,8 +26,8 @@ def _config(name: str, *overrides: str):
     )
 
 
-def _ready_helpers(config, base) -> list[EvaluationHelper]:
-    helpers = helpers_for(2, config.model_dump(), str(base))
+def _ready_helpers(config, base, reserve: bool = True) -> list[EvaluationHelper]:
+    helpers = helpers_for(2, config.model_dump(), str(base), reserve=reserve)
     assert helpers and helpers[0].wait_ready(60), "the helper process did not start"
     return helpers
 
@@ -49,7 +49,7 @@ def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluation
     for workers in (1, 2):
         config, base = _config(name, f"optimizer.max_evaluations={evaluations}", f"workers={workers}")
         if workers == 2:
-            _ready_helpers(config, base)
+            _ready_helpers(config, base, reserve=False)  # started ahead, free for the run
         records[workers] = run(config, tmp_path / f"w{workers}", base).record.to_dict()
     split = records[2]["timings"]["workers"]
     assert split["processes"] == 2 and split["helper_candidates"] > 0, split
@@ -188,3 +188,13 @@ def test_an_interrupt_mid_batch_ends_the_helper_without_calling_it_a_failure(
     assert len(after.quality) == len(X)
     assert _workers(ev) == {"processes": 2, "helper_candidates": 0, "helper_failures": []}
     ev.detach_helpers()
+
+
+def test_a_helper_in_use_is_not_handed_to_another_evaluator():
+    """Two evaluators at once (two threads' runs) get two helpers, never one shared pipe."""
+    config, base = _config("default.yaml")
+    first = helpers_for(2, config.model_dump(), str(base))
+    second = helpers_for(2, config.model_dump(), str(base))
+    assert first and second and first[0] is not second[0]
+    for helper in first + second:
+        helper.in_use = False
