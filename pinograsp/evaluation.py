@@ -554,9 +554,13 @@ class GraspEvaluator:
             nc[kin_ok] = hand.jacobian_condition_numbers(J_contact[kin_ok])
         eps = np.zeros(n)
         idx = np.flatnonzero(kin_ok)
-        wrench_sets = [
-            self.contact_model.wrenches(p[k], nrm[k], self.torque_scale) for k in idx
-        ]
+        wrench_sets: list = []
+        if len(idx):  # a contact's wrenches are its own: every candidate's contacts in one call
+            wrench_sets = list(
+                self.contact_model.wrenches(
+                    p[idx].reshape(-1, 3), nrm[idx].reshape(-1, 3), self.torque_scale
+                ).reshape(len(idx), -1, 6)
+            )
         if wrench_sets and self.epsilon_solver == "expanding_polytope":
             eps[idx] = closest_facet.epsilons(
                 np.array(wrench_sets), self.threads if threads is None else threads

@@ -71,7 +71,8 @@ class ContactModel(ABC):
         return friction_pyramid(normals, self.mu, self.num_edges)
 
     def wrenches(self, points: np.ndarray, normals: np.ndarray, torque_scale: float) -> np.ndarray:
-        """Generator wrenches of k contacts.
+        """Generator wrenches of k contacts; a contact's depend on that contact alone (the
+        evaluator passes the contacts of a whole batch of candidates in one call).
 
         Args:
             points: (k, 3) [m] contact points (object frame, origin at the COM).
