@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
+from test_quality import cube_frictionless
 
 from pinograsp.paper_readings import PAPER_VALUES, linf_reading
-from test_quality import cube_frictionless
 
 
 def test_the_reading_of_a_frictionless_cube_grasp_by_hand():
