@@ -366,6 +366,7 @@ class GraspEvaluator:
         #: "compiled" (pinograsp.check_kernel) or "python" (the reference, the same verdicts)
         self.check_backend = "compiled"
         self._kernel_setup()
+        self.attach_helpers([])
 
     def _kernel_setup(self) -> None:
         """Constant arrays and output buffers of :func:`pinograsp.check_kernel.check_geometry`."""
@@ -450,26 +451,29 @@ class GraspEvaluator:
     def attach_helpers(self, helpers: list) -> None:
         """Score part of every batch in these helper processes
         (:mod:`pinograsp.evaluation_pool`; an empty list: one process)."""
-        from .evaluation_pool import evaluator_signature
-
         self._helpers = list(helpers)
         self.helper_processes = len(self._helpers)
-        self._signature = evaluator_signature(self)
+        if helpers:
+            from .evaluation_pool import evaluator_signature
+
+            self._signature = evaluator_signature(self)
         self.helper_candidates = 0
         self.helper_failures: list[str] = []
 
     def detach_helpers(self) -> list:
         """Stop using helper processes; returns the ones still alive."""
-        helpers = [h for h in getattr(self, "_helpers", []) if h.alive]
-        for helper in getattr(self, "_helpers", []):
+        helpers = [h for h in self._helpers if h.alive]
+        for helper in self._helpers:
             helper.in_use = False  # free for the next run
         self._helpers = []
         return helpers
 
     def _run(self, X: np.ndarray, details: bool, stop_early: bool = False):
+        if not self._helpers:
+            return self._run_local(X, details, stop_early)
         from .evaluation_pool import MIN_SPLIT, HelperFailed, split_batch
 
-        helpers = [h for h in getattr(self, "_helpers", ()) if h.ready(self._signature)]
+        helpers = [h for h in self._helpers if h.ready(self._signature)]
         if len(X) < MIN_SPLIT or not helpers:
             self._note_failed_helpers()
             return self._run_local(X, details, stop_early)
@@ -503,12 +507,9 @@ class GraspEvaluator:
         return _merge(len(X), scored, details)
 
     def _note_failed_helpers(self) -> None:
-        helpers = getattr(self, "_helpers", None)
-        if not helpers:
-            return
-        for helper in [h for h in helpers if not h.alive]:
+        for helper in [h for h in self._helpers if not h.alive]:
             self.helper_failures.append(helper.error or "it exited")
-            helpers.remove(helper)
+            self._helpers.remove(helper)
 
     def _run_local(
         self, X: np.ndarray, details: bool, stop_early: bool = False, threads: int | None = None
@@ -554,16 +555,14 @@ class GraspEvaluator:
             nc[kin_ok] = hand.jacobian_condition_numbers(J_contact[kin_ok])
         eps = np.zeros(n)
         idx = np.flatnonzero(kin_ok)
-        wrench_sets: list = []
+        wrench_sets = np.empty((0, 0, 6))  # (K, g, 6): the kinematically valid candidates'
         if len(idx):  # a contact's wrenches are its own: every candidate's contacts in one call
-            wrench_sets = list(
-                self.contact_model.wrenches(
-                    p[idx].reshape(-1, 3), nrm[idx].reshape(-1, 3), self.torque_scale
-                ).reshape(len(idx), -1, 6)
-            )
-        if wrench_sets and self.epsilon_solver == "expanding_polytope":
+            wrench_sets = self.contact_model.wrenches(
+                p[idx].reshape(-1, 3), nrm[idx].reshape(-1, 3), self.torque_scale
+            ).reshape(len(idx), -1, 6)
+        if len(idx) and self.epsilon_solver == "expanding_polytope":
             eps[idx] = closest_facet.epsilons(
-                np.array(wrench_sets), self.threads if threads is None else threads
+                wrench_sets, self.threads if threads is None else threads
             )
         elif self._pool is not None and len(wrench_sets) > 1:
             eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))
@@ -688,32 +687,52 @@ class GraspEvaluator:
             self._k_others_required, normals, offsets, tree, pseudo, bool(stop_early),
             poses, pair_close, pair_gap, tip_gap, cap_closest, other_open,
         )
-        shapes = hand.collision_shapes
         violations: list[Violation] = []
         if tol.check_finger_collisions:
-            for m in np.flatnonzero(pair_close):
-                a, b = self._k_pair_a[m], self._k_pair_b[m]
-                d = pair_gap[m]
-                if np.isnan(d):  # a shape that is not round: coal
-                    d = self._coal_pair_distance(poses, a, b)
-                if d <= 0:
-                    name = f"{shapes[a].name}/{shapes[b].name}"
-                    violations.append(Violation("finger_collision", name, float(max(-d, 1e-6))))
+            close = np.flatnonzero(pair_close)
+            pairs = np.stack([self._k_pair_a[close], self._k_pair_b[close]], axis=1)
+            violations += self._pair_violations(pairs, pair_gap[close], poses)
             if stop_early and violations:
                 return violations
-        for i, f in enumerate(hand.fingers):
-            excess = abs(tip_gap[i]) - tol.contact
-            if excess > 0:
-                violations.append(Violation("contact", f.name, float(excess)))
+        violations += self._contact_violations(tip_gap)
         if stop_early and violations:
             return violations
         if stage != 3:  # the kernel stops early only on a violation found above
             raise PinograspError(f"the check kernel stopped at stage {stage} without a violation")
-        for j in np.flatnonzero(cap_closest < self._k_cap_threshold):
-            kind = "penetration" if cap_closest[j] < self._capsule_radius[j] else "clearance"
-            size = float(self._k_cap_threshold[j] - cap_closest[j])
-            violations.append(Violation(kind, shapes[self._k_caps[j]].name, size))
+        violations += self._capsule_violations(cap_closest)
         return violations + self._coal_shape_violations(self._k_others[other_open], poses)
+
+    def _pair_violations(
+        self, pairs: np.ndarray, gaps: np.ndarray, poses: np.ndarray
+    ) -> list[Violation]:
+        """Finger collisions of the close shape pairs (P, 2) whose gaps (P,) [m] are known (NaN:
+        a shape that is not round, coal decides at the poses (S, 4, 4))."""
+        shapes, out = self.hand.collision_shapes, []
+        for (a, b), d in zip(pairs, gaps, strict=True):
+            if np.isnan(d):
+                d = self._coal_pair_distance(poses, a, b)
+            if d <= 0:
+                name = f"{shapes[a].name}/{shapes[b].name}"
+                out.append(Violation("finger_collision", name, float(max(-d, 1e-6))))
+        return out
+
+    def _contact_violations(self, tip_gap: np.ndarray) -> list[Violation]:
+        """Fingertips whose sphere's signed distance (F,) [m] leaves the contact tolerance."""
+        out = []
+        for f, gap in zip(self.hand.fingers, tip_gap, strict=True):
+            excess = abs(gap) - self.tolerances.contact
+            if excess > 0:
+                out.append(Violation("contact", f.name, float(excess)))
+        return out
+
+    def _capsule_violations(self, closest: np.ndarray) -> list[Violation]:
+        """Link capsules whose axis comes closer (C,) [m] than radius + required gap."""
+        shapes, threshold, out = self.hand.collision_shapes, self._capsule_threshold, []
+        for j in np.flatnonzero(closest < threshold):
+            kind = "penetration" if closest[j] < self._capsule_radius[j] else "clearance"
+            size = float(threshold[j] - closest[j])
+            out.append(Violation(kind, shapes[self._capsule_shapes[j]].name, size))
+        return out
 
     def _coal_shape_violations(self, indices, poses: np.ndarray) -> list[Violation]:
         """Penetration / clearance of the link shapes ``indices`` that are neither spheres nor
@@ -799,22 +818,15 @@ class GraspEvaluator:
         # distance along their axes (coal's capsule-to-mesh distance costs 0.1-0.4 ms a call,
         # and its depth into a triangle soup is unreliable). Other shapes: coal's distance, then
         # the exact signed distance of sample points for the depth.
-        gap = obj.signed_distance(tips_O) - r
-        for i, f in enumerate(hand.fingers):
-            excess = abs(gap[i]) - tol.contact
-            if excess > 0:
-                violations.append(Violation("contact", f.name, float(excess)))
+        violations += self._contact_violations(obj.signed_distance(tips_O) - r)
         if stop_early and violations:
             return violations
         caps = self._capsule_shapes
         if caps:
-            p0, p1 = ends[caps, 0], ends[caps, 1]
-            radius, threshold = self._capsule_radius, self._capsule_threshold
-            closest = obj.segments_min_signed_distance(p0, p1, threshold)
-            for j in np.flatnonzero(closest < threshold):
-                kind = "penetration" if closest[j] < radius[j] else "clearance"
-                size = float(threshold[j] - closest[j])
-                violations.append(Violation(kind, shapes[caps[j]].name, size))
+            closest = obj.segments_min_signed_distance(
+                ends[caps, 0], ends[caps, 1], self._capsule_threshold
+            )
+            violations += self._capsule_violations(closest)
         others = self._other_link_shapes
         if others:  # broad phase: shapes that a convex-hull plane keeps far enough need no query
             bound = obj.distance_lower_bound(poses[others, :3, 3]) - self._shape_radius[others]
@@ -823,13 +835,11 @@ class GraspEvaluator:
 
     def _finger_collisions(self, poses: np.ndarray, ends: np.ndarray) -> list[Violation]:
         """Shapes of different fingers that touch (broad phase on bounding spheres, then coal)."""
-        shapes = self.hand.collision_shapes
         centres = poses[:, :3, 3]
         dist = np.linalg.norm(centres[:, None] - centres[None], axis=-1)
         close = np.argwhere(self._pair_mask & (dist <= self._pair_reach))
-        out = []
         if not len(close):
-            return out
+            return []
         # capsules and spheres: the distance of their axes (a sphere's is a point) less the radii,
         # in closed form for every close pair at once; other shapes: coal, one pair at a time
         round_pair = self._round[close[:, 0]] & self._round[close[:, 1]]
@@ -841,12 +851,7 @@ class GraspEvaluator:
                 - self._round_radius[a]
                 - self._round_radius[b]
             )
-        for j, (a, b) in enumerate(close):
-            d = gaps[j] if round_pair[j] else self._coal_pair_distance(poses, a, b)
-            if d <= 0:
-                name = f"{shapes[a].name}/{shapes[b].name}"
-                out.append(Violation("finger_collision", name, float(max(-d, 1e-6))))
-        return out
+        return self._pair_violations(close, gaps, poses)
 
 
 def _merge(n: int, parts: list, details: bool):

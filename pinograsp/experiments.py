@@ -333,9 +333,9 @@ def _run_stages(
 def _workers(ev) -> dict:
     """How the run's batches were shared between processes (result.json ``timings.workers``)."""
     return {
-        "processes": 1 + int(getattr(ev, "helper_processes", 0)),
-        "helper_candidates": int(getattr(ev, "helper_candidates", 0)),
-        "helper_failures": list(getattr(ev, "helper_failures", [])),
+        "processes": 1 + ev.helper_processes,
+        "helper_candidates": int(ev.helper_candidates),
+        "helper_failures": list(ev.helper_failures),
     }
 
 
