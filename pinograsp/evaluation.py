@@ -578,11 +578,11 @@ class GraspEvaluator:
         eps = np.where(fc, eps, 0.0)
         squeeze_ok = np.ones(n, dtype=bool)
         shortfall = np.zeros(n)  # [N] how far the best squeeze's forces leave the cones
-        if self.planner is not None:
-            for k in np.flatnonzero(kin_ok & fc):
-                J_O = np.einsum("ij,fjv->fiv", rotations[k], J_contact[k])
-                shortfall[k] = self.planner.shortfall(q[k], p[k], nrm[k], J_O)
-                squeeze_ok[k] = shortfall[k] <= 1e-6
+        closing = np.flatnonzero(kin_ok & fc)
+        if self.planner is not None and len(closing):
+            J_O = np.einsum("kij,kfjv->kfiv", rotations[closing], J_contact[closing])
+            shortfall[closing] = self.planner.shortfalls(q[closing], p[closing], nrm[closing], J_O)
+            squeeze_ok[closing] = shortfall[closing] <= 1e-6
         t5 = time.perf_counter()
         feasible = kin_ok & fc & squeeze_ok
         terms = {name: get_term(name) for name in self.objective.extra_terms}  # beyond eps, 1/n_c

@@ -257,9 +257,14 @@ def squeeze_problem(
     )
 
 
-#: LP solvers of :func:`squeeze_shortfall`: highspy (the evaluator's) or scipy's linprog (the
-#: reference it was checked against, ``benchmarks/bench_squeeze.py``)
+#: LP solvers of :func:`squeeze_shortfall`: highspy or scipy's linprog (the reference it was
+#: checked against, ``benchmarks/bench_squeeze.py``)
 LP_SOLVERS = ("highspy", "scipy")
+
+#: how :class:`GraspPlanner` computes shortfalls: the compiled builder and simplex of
+#: :mod:`pinograsp.squeeze_kernel` (HiGHS for a programme it cannot certify), or the numpy
+#: problem of :func:`squeeze_problem` solved by one of :data:`LP_SOLVERS`
+PLANNER_LP_SOLVERS = ("compiled", *LP_SOLVERS)
 
 
 def squeeze_shortfall(problem: SqueezeProblem | None, solver: str = "highspy") -> float:
@@ -421,7 +426,8 @@ class GraspPlanner:
                 f"stiffness must hold {hand.model.nv} positive values, got {self.stiffness}"
             )
         self.settings = settings or SqueezeSettings()
-        self.lp_solver = "highspy"
+        self.lp_solver = "compiled"  # one of PLANNER_LP_SOLVERS
+        self.uncertified = 0  # programmes the compiled simplex left to HiGHS
         self.effort = np.where(
             np.asarray(hand.model.effortLimit) > 0, np.asarray(hand.model.effortLimit), np.inf
         )
@@ -445,9 +451,63 @@ class GraspPlanner:
         )
 
     def shortfall(self, q, points, normals, J) -> float:
-        """:func:`squeeze_shortfall` [N] of a grasp (0: it has a squeeze), with the planner's
-        ``lp_solver`` (one of :data:`LP_SOLVERS`)."""
-        return squeeze_shortfall(self.problem(q, points, normals, J), self.lp_solver)
+        """:func:`squeeze_shortfall` [N] of a grasp (0: it has a squeeze), J (F, 3, nv) its
+        contact-point Jacobians (object axes); see :meth:`shortfalls`."""
+        return float(
+            self.shortfalls(
+                np.asarray(q, float)[None],
+                np.asarray(points, float)[None],
+                np.asarray(normals, float)[None],
+                np.asarray(J, float)[None],
+            )[0]
+        )
+
+    def shortfalls(
+        self, q: np.ndarray, points: np.ndarray, normals: np.ndarray, J: np.ndarray
+    ) -> np.ndarray:
+        """(K,) :func:`squeeze_shortfall` [N] of K grasps with the planner's ``lp_solver`` (one
+        of :data:`PLANNER_LP_SOLVERS`).
+
+        Args:
+            q: (K, nv) grasp joint positions.
+            points, normals: (K, F, 3) contact points [m] and outward unit normals, object frame.
+            J: (K, F, 3, nv) contact-point Jacobians (object axes).
+        """
+        if self.lp_solver not in PLANNER_LP_SOLVERS:
+            raise PinograspError(
+                f"unknown LP solver {self.lp_solver!r}; available: {', '.join(PLANNER_LP_SOLVERS)}"
+            )
+        if self.lp_solver != "compiled":
+            return np.array(
+                [
+                    squeeze_shortfall(self.problem(*args), self.lp_solver)
+                    for args in zip(q, points, normals, J, strict=True)
+                ],
+                dtype=float,
+            )
+        from .squeeze_kernel import UNCERTIFIED, squeeze_shortfalls
+
+        s = self.settings
+        out, status = squeeze_shortfalls(
+            np.ascontiguousarray(points, dtype=float),
+            np.ascontiguousarray(normals, dtype=float),
+            np.ascontiguousarray(J, dtype=float),
+            np.ascontiguousarray(q, dtype=float),
+            self.mu * (1.0 - s.cone_margin),
+            int(s.num_edges),
+            self.stiffness,
+            np.asarray(self.hand.lower, float),
+            np.asarray(self.hand.upper, float),
+            np.asarray(self.effort, float),
+            float(s.normal_force),
+            float(s.test_force),
+            float(np.radians(s.max_rotation_deg)),
+            float(self.object.max_radius),
+        )
+        for k in np.flatnonzero(status == UNCERTIFIED):
+            out[k] = squeeze_shortfall(self.problem(q[k], points[k], normals[k], J[k]), "highspy")
+            self.uncertified += 1
+        return out
 
     def squeeze(
         self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray
