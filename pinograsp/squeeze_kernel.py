@@ -5,9 +5,12 @@ pseudo-inverses, the friction-pyramid rows, the six test loads' shifted rows) an
 :func:`pinograsp.plan.squeeze_shortfall` solves it with HiGHS: ~1.3 ms and ~1.3 ms a grasp, for
 every force-closure candidate of a run. :func:`squeeze_shortfalls` does the same computation for
 a batch in one numba call: it builds the same rows (in the same order, with loops where numpy has
-matrix products, so the last bits may differ), eliminates G f = 0 through an orthonormal basis of
-G's null space (f = N z), and solves min s subject to [A N, -cone] (z, s) <= b - t B, s >= 0 with
-:func:`pinograsp.lp_kernel.solve_shortfall_lp`. A programme that the simplex cannot certify is
+matrix products, so the last bits may differ), keeps of each friction row's seven copies (no load
+and the six test loads: the same left-hand side) the one with the least right-hand side, which
+alone binds, eliminates G f = 0 through an orthonormal basis of G's null space (f = N z), and
+solves min s subject to [A N, -cone] (z, s) <= b - t B, s >= 0 with
+:func:`pinograsp.lp_kernel.solve_shortfall_lp`: 10 variables and 76 rows for five fingers
+instead of 16 and 321. A programme that the simplex cannot certify is
 marked, and the caller solves it with HiGHS (``GraspPlanner.shortfalls``).
 """
 
@@ -100,11 +103,9 @@ def _programme(
             s += abs(Jflat[r, v])
         used[v] = s > 0
     n_used = int(used.sum())
-    loads = 6 if test_force > 0 else 0
-    rows = F * m * (1 + loads) + F + 2 * n_used
+    rows = F * m + F + 2 * n_used
     A = np.zeros((rows, nf))
     b = np.zeros(rows)
-    shift = np.zeros(rows)
     cone = np.zeros(rows)
     # cone rows -faces f <= 0, then the normal rows -(-n) . f <= -f_n, then the torque rows
     for i in range(F):
@@ -132,7 +133,7 @@ def _programme(
             b[r] = -max(-effort[v], -stiffness[v] * (q[v] - lower[v]))
             r += 1
     t_max = 1.0
-    if loads:
+    if test_force > 0:
         # the fingertips' stiffness K = (J K_q^-1 J^T)^+ and the object's response to the loads
         compliance = np.zeros((nf, nf))
         for a_ in range(nf):
@@ -171,16 +172,14 @@ def _programme(
             return np.zeros((0, 0)), np.zeros(0), 0.0
         if turn > 0:
             t_max = min(1.0, max_rotation / turn)
-        base = F * m + F + 2 * n_used
-        for w in range(6):
-            for rr in range(F * m):
-                r = base + w * F * m + rr
-                s = 0.0
+        # under load w a cone row a . f - s <= 0 becomes a . f - s <= -t a . df_w: the same
+        # left-hand side, so of the seven rows only the least right-hand side binds
+        for r in range(F * m):
+            for w in range(6):
+                shift = 0.0
                 for c in range(nf):
-                    A[r, c] = A[rr, c]
-                    s += A[rr, c] * df[w, c]
-                shift[r] = s
-                cone[r] = 1.0
+                    shift += A[r, c] * df[w, c]
+                b[r] = min(b[r], -t_max * shift)
     # f = N z with N an orthonormal basis of G's null space (moment rows scaled, as the LP's)
     Geq = _grasp_matrix(points, torque_scale)
     _, sv, Vt = np.linalg.svd(Geq)
@@ -192,13 +191,21 @@ def _programme(
     M = np.zeros((rows + 1, nz + 1))
     h = np.zeros(rows + 1)
     for r in range(rows):
+        if r < F * m:  # a cone row: the three forces of contact r // m
+            first = 3 * (r // m)
+            last = first + 3
+        elif r < F * m + F:  # a normal row
+            first = 3 * (r - F * m)
+            last = first + 3
+        else:  # a torque row: every contact
+            first, last = 0, nf
         for k in range(nz):
             s = 0.0
-            for c in range(nf):
+            for c in range(first, last):
                 s += A[r, c] * Vt[rank + k, c]
             M[r, k] = s
         M[r, nz] = -cone[r]
-        h[r] = b[r] - t_max * shift[r]
+        h[r] = b[r]
     M[rows, nz] = -1.0
     return M, h, t_max
 
