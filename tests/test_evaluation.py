@@ -205,8 +205,8 @@ def test_capsule_and_sphere_pair_distances_equal_coal():
 
 @pytest.mark.parametrize("name", ["parallelepiped", "duck"])
 def test_the_fast_path_equals_the_reference_path(name):
-    """The shipped evaluator (compiled closest points, checks and closed-form IK, highspy,
-    expanding polytope) and the reference one (coal point queries, the numpy/coal checks, numpy's
+    """The shipped evaluator (compiled closest points, checks, closed-form IK and squeeze
+    programme, expanding polytope) and the reference one (coal point queries, the numpy/coal checks, numpy's
     closed form, scipy's linprog, qhull) agree on 252 candidates around the best-known grasp: the
     same feasibility and violations (kind and where; sizes to 1e-12 m), epsilon and Q to 1e-9,
     n_c to 1e-9 of itself (``tools/evaluator_equality.py`` runs 10,000)."""

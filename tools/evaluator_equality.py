@@ -3,8 +3,8 @@
     python tools/evaluator_equality.py [--candidates 10000] [--objects parallelepiped duck]
 
 Two evaluators of the default configuration (DLR/HIT II), one as shipped (closest points from the
-compiled AABB tree, the compiled geometric checks and closed-form IK, the squeeze LP through
-highspy, epsilon from the expanding polytope) and one on the reference path (coal's point
+compiled AABB tree, the compiled geometric checks and closed-form IK, the squeeze programme
+built and solved by the compiled simplex, epsilon from the expanding polytope) and one on the reference path (coal's point
 queries, the numpy/coal checks, numpy's closed form, scipy's linprog, qhull's full hull), score the same
 candidates: a third uniformly random in the box, the rest Gaussian perturbations (0.01 % to 2 % of
 the box) of the stored best-known grasp, so that every check is reached. For each candidate the
