@@ -19,6 +19,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .kinematics_kernel import frame_positions, joint_poses, point_jacobian
 from .mesh_distance import _signed_one, segments_min_into
 
 
@@ -231,3 +232,92 @@ def check_geometry(
                 bound = v
         other_open[j] = bound - others_radius[j] < others_required[j]
     return 3
+
+
+@nb.njit(cache=True, nogil=True)
+def check_batch(
+    compute_kinematics,
+    qs,
+    Ts,
+    normals_P,
+    parent,
+    placement,
+    revolute,
+    axis,
+    q_index,
+    scaling,
+    offset,
+    tip_joint,
+    tip_placement,
+    shape_joint,
+    placements,
+    round_ends,
+    is_round,
+    round_radius,
+    pair_a,
+    pair_b,
+    pair_reach,
+    check_pairs,
+    fingertip_radius,
+    contact_tolerance,
+    caps,
+    cap_threshold,
+    resolution,
+    others,
+    others_radius,
+    others_required,
+    hull_normals,
+    hull_offsets,
+    tree,
+    pseudo,
+    stop_early,
+    oMi,
+    tips_P,
+    J_out,
+    poses,
+    pair_close,
+    pair_gap,
+    tip_gap,
+    cap_closest,
+    other_open,
+    stages,
+):
+    """:func:`check_geometry` of K candidates, with their kinematics.
+
+    With ``compute_kinematics``, every candidate's joint poses ``oMi`` (K, nj, 4, 4), fingertip
+    centres ``tips_P`` (K, F, 3) and contact-point Jacobians ``J_out`` (K, F, 3, nv; palm axes,
+    J = J_v + r [n_P]x J_w at the fingertip centre) are computed from ``qs`` (K, nq) by
+    :mod:`pinograsp.kinematics_kernel` (the tree arrays ``parent`` ... ``offset``, the fingertip
+    frames on ``tip_joint`` (F,) at ``tip_placement`` (F, 4, 4)); without, they are read from
+    those arrays (filled by Pinocchio for trees the kernel does not support). ``Ts`` (K, 4, 4)
+    are the palm poses, ``normals_P`` (K, F, 3) the contact normals in palm axes, ``shape_joint``
+    (S,) each shape's joint; the other arguments and the outputs (one row a candidate, stages
+    (K,)) are :func:`check_geometry`'s.
+    """
+    K = qs.shape[0]
+    F = tip_joint.shape[0]
+    nv = J_out.shape[3]
+    Jv = np.empty((3, nv))
+    Jw = np.empty((3, nv))
+    r = fingertip_radius
+    for k in range(K):
+        if compute_kinematics:
+            joint_poses(qs[k], parent, placement, revolute, axis, q_index, scaling, offset, oMi[k])
+            frame_positions(oMi[k], tip_joint, tip_placement, tips_P[k])
+            for i in range(F):
+                point_jacobian(
+                    oMi[k], parent, revolute, axis, q_index, scaling, tip_joint[i], tips_P[k, i],
+                    Jv, Jw,
+                )
+                nx, ny, nz = normals_P[k, i, 0], normals_P[k, i, 1], normals_P[k, i, 2]
+                for c in range(nv):
+                    J_out[k, i, 0, c] = Jv[0, c] + r * (ny * Jw[2, c] - nz * Jw[1, c])
+                    J_out[k, i, 1, c] = Jv[1, c] + r * (nz * Jw[0, c] - nx * Jw[2, c])
+                    J_out[k, i, 2, c] = Jv[2, c] + r * (nx * Jw[1, c] - ny * Jw[0, c])
+        stages[k] = check_geometry(
+            Ts[k], oMi[k], shape_joint, placements, round_ends, is_round, round_radius, pair_a,
+            pair_b, pair_reach, check_pairs, tips_P[k], r, contact_tolerance, caps,
+            cap_threshold, resolution, others, others_radius, others_required, hull_normals,
+            hull_offsets, tree, pseudo, stop_early, poses[k], pair_close[k], pair_gap[k],
+            tip_gap[k], cap_closest[k], other_open[k],
+        )

@@ -36,8 +36,9 @@ from . import closest_facet
 from .charts import Chart
 from .contact import Contact
 from .contact_models import ContactModel, PointContact
-from .errors import PinograspError, UnknownNameError
+from .errors import PinograspError, UnknownNameError, UnsupportedJointError
 from .hands import Hand
+from .kinematics_kernel import CompiledTree, compiled_tree
 from .objectives import GraspMeasures, Objective, get_term
 from .objects import GraspObject
 from .quality import FORCE_CLOSURE_RTOL, clears_force_closure, epsilon_of_wrenches
@@ -369,10 +370,9 @@ class GraspEvaluator:
         self.attach_helpers([])
 
     def _kernel_setup(self) -> None:
-        """Constant arrays and output buffers of :func:`pinograsp.check_kernel.check_geometry`."""
+        """Constant arrays of :func:`pinograsp.check_kernel.check_batch` (the hand's tree, its
+        fingertip frames and shapes, the finger pairs, capsules and other link shapes)."""
         shapes = self.hand.collision_shapes
-        joints = self._shape_joints
-        self._k_shape_row = np.array([joints.index(s.joint_id) for s in shapes], dtype=np.int64)
         self._k_placements = np.ascontiguousarray([s.placement for s in shapes], dtype=float)
         pair_a, pair_b = np.nonzero(self._pair_mask)  # row-major: np.argwhere's order
         self._k_pair_a, self._k_pair_b = pair_a.astype(np.int64), pair_b.astype(np.int64)
@@ -382,14 +382,23 @@ class GraspEvaluator:
         self._k_others = np.array(self._other_link_shapes, dtype=np.int64)
         self._k_others_radius = self._shape_radius[self._k_others].copy()
         self._k_others_required = self._required_gap[self._k_others].copy()
-        S, P = len(shapes), len(pair_a)
-        self._k_poses = np.empty((S, 4, 4))
-        self._k_pair_close = np.zeros(P, dtype=np.bool_)
-        self._k_pair_gap = np.empty(P)
-        self._k_tip_gap = np.empty(self.n_fingers)
-        self._k_cap_closest = np.empty(len(self._k_caps))
-        self._k_other_open = np.zeros(len(self._k_others), dtype=np.bool_)
-        self._k_T = np.eye(4)
+        self._k_shape_joint = np.array([s.joint_id for s in shapes], dtype=np.int64)
+        fingers = self.hand.fingers
+        frames = self.hand.model.frames
+        self._k_tip_joint = np.array([frames[f.tip_frame_id].parentJoint for f in fingers])
+        self._k_tip_placement = np.ascontiguousarray(
+            [frames[f.tip_frame_id].placement.homogeneous for f in fingers], dtype=float
+        )
+        try:  # the compiled kinematics, or Pinocchio's for a tree it does not support
+            self._tree = compiled_tree(self.hand.model)
+        except UnsupportedJointError:
+            self._tree = None
+        nj = self.hand.model.njoints
+        self._k_no_tree = CompiledTree(  # typed placeholders when the kernel reads the FK
+            np.zeros(nj, dtype=np.int64), np.zeros((nj, 4, 4)), np.zeros(nj, dtype=np.bool_),
+            np.zeros((nj, 3)), np.zeros(nj, dtype=np.int64), np.ones(nj), np.zeros(nj),
+            self.hand.model.nv,
+        )
 
     # ------------------------------------------------------------------ setup helpers
     def _hand_reach(self) -> float:
@@ -539,14 +548,21 @@ class GraspEvaluator:
                         per_candidate_violations[k].append(
                             Violation("unreachable", f.name, float(residual[k, i]))
                         )
-        t_coal = 0.0
-        for k in np.flatnonzero(reach_ok):  # unreachable fingers: the other checks are moot
-            tc = time.perf_counter()
-            vs = self._check(q[k], positions[k], rotations[k], nrm[k], J_contact[k], stop_early)
-            t_coal += time.perf_counter() - tc
-            violation[k] += sum(v.size for v in vs)
-            if details:
-                per_candidate_violations[k] += vs
+        tc = time.perf_counter()
+        checked = np.flatnonzero(reach_ok)  # unreachable fingers: the other checks are moot
+        if len(checked):
+            J_checked = np.zeros((len(checked), F, 3, hand.model.nv))
+            found = self._check_many(
+                q[checked], positions[checked], rotations[checked], nrm[checked], J_checked,
+                stop_early,
+            )
+            J_contact[checked] = J_checked
+            for k, vs in zip(checked, found, strict=True):
+                if vs:
+                    violation[k] += sum(v.size for v in vs)
+                    if details:
+                        per_candidate_violations[k] += vs
+        t_coal = time.perf_counter() - tc
         t3 = time.perf_counter()
 
         kin_ok = violation == 0
@@ -657,38 +673,96 @@ class GraspEvaluator:
         J_out: np.ndarray,
         stop_early: bool = False,
     ) -> list[Violation]:
-        """Fingertip contact, penetration and finger-collision checks of one candidate.
+        """Fingertip contact, penetration and finger-collision checks of one candidate
+        (:meth:`_check_many` of one); fills ``J_out`` (F, 3, nv)."""
+        return self._check_many(q[None], t[None], R[None], normals_O[None], J_out[None], stop_early)[0]
 
-        Fills ``J_out`` (F, 3, nv) with the contact-point Jacobians (palm axes). The geometry
-        runs compiled (:mod:`pinograsp.check_kernel`) unless ``check_backend`` is ``"python"``
-        or the object answers its queries with coal (the reference paths).
+    def _check_many(
+        self,
+        q: np.ndarray,
+        t: np.ndarray,
+        R: np.ndarray,
+        normals_O: np.ndarray,
+        J_out: np.ndarray,
+        stop_early: bool = False,
+    ) -> list[list[Violation]]:
+        """Fingertip contact, penetration and finger-collision checks of K candidates.
+
+        Args:
+            q: (K, nq) joint positions; t, R: (K, 3), (K, 3, 3) palm poses (object frame);
+            normals_O: (K, F, 3) the contacts' outward normals (object frame).
+            J_out: out (K, F, 3, nv) the contact-point Jacobians (palm axes).
+            stop_early: a candidate's checks stop after the first stage with a violation.
+
+        The kinematics and the geometry of the whole batch run in one compiled call
+        (:func:`pinograsp.check_kernel.check_batch`; Pinocchio's FK first for a tree the
+        compiled kinematics does not support), and only candidates with something to report go
+        through Python; ``check_backend = "python"`` or an object answering with coal takes the
+        reference path candidate by candidate.
         """
         if self.check_backend == "python" or self.object.closest_point_backend != "tree":
-            return self._check_python(q, t, R, normals_O, J_out, stop_early)
-        from .check_kernel import check_geometry
+            return [
+                self._check_python(*args, stop_early)
+                for args in zip(q, t, R, normals_O, J_out, strict=True)
+            ]
+        from .check_kernel import check_batch
 
-        hand, data, obj = self.hand, self._data, self.object
-        tol = self.tolerances
-        r = hand.fingertip_radius
-        tips_P = self._kinematics(q, R, normals_O, J_out)
-        omi = data.oMi
-        joint_poses = np.array([omi[j].homogeneous for j in self._shape_joints])
-        T = self._k_T
-        T[:3, :3], T[:3, 3] = R, t
-        tree, pseudo = obj._compiled
+        hand, obj, tol = self.hand, self.object, self.tolerances
+        K, F = len(q), self.n_fingers
+        S, P = len(hand.collision_shapes), len(self._k_pair_a)
+        normals_P = np.einsum("kfj,kji->kfi", normals_O, R)
+        Ts = np.zeros((K, 4, 4))
+        Ts[:, :3, :3], Ts[:, :3, 3], Ts[:, 3, 3] = R, t, 1.0
+        oMi = np.empty((K, hand.model.njoints, 4, 4))
+        tips_P = np.empty((K, F, 3))
+        tree = self._tree
+        if tree is None:  # Pinocchio's kinematics, candidate by candidate
+            for k in range(K):
+                tips_P[k] = self._kinematics(q[k], R[k], normals_O[k], J_out[k])
+                oMi[k] = [m.homogeneous for m in self._data.oMi]
+        poses = np.empty((K, S, 4, 4))
+        pair_close, pair_gap = np.zeros((K, P), dtype=np.bool_), np.empty((K, P))
+        tip_gap, cap_closest = np.empty((K, F)), np.empty((K, len(self._k_caps)))
+        other_open = np.zeros((K, len(self._k_others)), dtype=np.bool_)
+        stages = np.zeros(K, dtype=np.int64)
+        ref = tree or self._k_no_tree
         normals, offsets = obj.hull_planes
-        poses, pair_close, pair_gap = self._k_poses, self._k_pair_close, self._k_pair_gap
-        tip_gap, cap_closest, other_open = self._k_tip_gap, self._k_cap_closest, self._k_other_open
-        stage = check_geometry(
-            T, joint_poses, self._k_shape_row, self._k_placements, self._round_ends,
-            self._round, self._round_radius, self._k_pair_a, self._k_pair_b, self._k_pair_reach,
-            bool(tol.check_finger_collisions), tips_P, float(r), float(tol.contact),
-            self._k_caps, self._k_cap_threshold, 2.5e-4, self._k_others, self._k_others_radius,
-            self._k_others_required, normals, offsets, tree, pseudo, bool(stop_early),
-            poses, pair_close, pair_gap, tip_gap, cap_closest, other_open,
+        check_batch(
+            tree is not None, np.ascontiguousarray(q, dtype=float), Ts, normals_P, ref.parent,
+            ref.placement, ref.revolute, ref.axis, ref.q_index, ref.scaling, ref.offset,
+            self._k_tip_joint, self._k_tip_placement, self._k_shape_joint, self._k_placements,
+            self._round_ends, self._round, self._round_radius, self._k_pair_a, self._k_pair_b,
+            self._k_pair_reach, bool(tol.check_finger_collisions), float(hand.fingertip_radius),
+            float(tol.contact), self._k_caps, self._k_cap_threshold, 2.5e-4, self._k_others,
+            self._k_others_radius, self._k_others_required, normals, offsets, *obj._compiled,
+            bool(stop_early), oMi, tips_P, J_out, poses, pair_close, pair_gap, tip_gap,
+            cap_closest, other_open, stages,
         )
-        violations: list[Violation] = []
+        # a candidate reports nothing unless a pair may touch (or needs coal), a fingertip is off
+        # the surface, a capsule comes too close, a shape needs coal, or its checks stopped early
+        flagged = (
+            (np.abs(tip_gap) - tol.contact > 0).any(axis=1)
+            | (cap_closest < self._k_cap_threshold).any(axis=1)
+            | other_open.any(axis=1)
+            | (stages != 3)
+        )
         if tol.check_finger_collisions:
+            flagged |= (pair_close & ~(pair_gap > 0)).any(axis=1)
+        out: list[list[Violation]] = [[] for _ in range(K)]
+        for k in np.flatnonzero(flagged):
+            out[k] = self._kernel_violations(
+                pair_close[k], pair_gap[k], tip_gap[k], cap_closest[k], other_open[k], poses[k],
+                int(stages[k]), stop_early,
+            )
+        return out
+
+    def _kernel_violations(
+        self, pair_close, pair_gap, tip_gap, cap_closest, other_open, poses, stage, stop_early
+    ) -> list[Violation]:
+        """The violations of one candidate from :func:`~pinograsp.check_kernel.check_batch`'s
+        outputs (its row of each), in the reference path's order."""
+        violations: list[Violation] = []
+        if self.tolerances.check_finger_collisions:
             close = np.flatnonzero(pair_close)
             pairs = np.stack([self._k_pair_a[close], self._k_pair_b[close]], axis=1)
             violations += self._pair_violations(pairs, pair_gap[close], poses)

@@ -1,5 +1,6 @@
-"""The compiled geometric checks (pinograsp.check_kernel) against the numpy/coal reference path
-(GraspEvaluator._check_python): the same violations in the same order, sizes to 1e-12 m."""
+"""The compiled kinematics and geometric checks (pinograsp.check_kernel) against the
+Pinocchio/numpy/coal reference path (GraspEvaluator._check_python): the same violations in the
+same order, sizes to 1e-12 m, the same contact Jacobians to 1e-12."""
 
 from __future__ import annotations
 
@@ -71,8 +72,21 @@ def test_compiled_checks_equal_the_reference(config_name, overrides):
             np.testing.assert_allclose(
                 [v.size for v in fast], [v.size for v in ref], rtol=0, atol=1e-12
             )
-            np.testing.assert_array_equal(J_fast, J_ref)
+            np.testing.assert_allclose(J_fast, J_ref, rtol=0, atol=1e-12)
             kinds.update(v.kind for v in ref)
+    # the whole batch in one call, with the compiled kinematics and with Pinocchio's
+    q, t, R, normals = (np.array(a) for a in zip(*candidates, strict=True))
+    reference = [ev._check_python(*c, J_ref) for c in candidates]
+    for tree in (ev._tree, None):
+        ev._tree = tree
+        J_batch = np.zeros((len(q), ev.n_fingers, 3, ev.hand.model.nv))
+        batch = ev._check_many(q, t, R, normals, J_batch)
+        for fast, ref in zip(batch, reference, strict=True):
+            assert [(v.kind, v.where) for v in fast] == [(v.kind, v.where) for v in ref]
+            assert all(abs(a.size - b.size) < 1e-12 for a, b in zip(fast, ref, strict=True))
+        J_single = np.zeros_like(J_fast)
+        ev._check_python(q[-1], t[-1], R[-1], normals[-1], J_single)
+        np.testing.assert_allclose(J_batch[-1], J_single, rtol=0, atol=1e-12)
     clean = sum(not ev._check_python(*c, J_ref) for c in candidates)
     assert clean > 0, "no candidate passed every check: the comparison saw only violations"
     for kind in ("contact", "finger_collision"):
