@@ -17,8 +17,14 @@ import numpy as np
 import pinocchio as pin
 
 from .conditioning import condition_number, condition_numbers, finger_block_index
-from .errors import HandModelError, UnknownNameError
-from .ik import FingerIKResult, dlr_finger_ik, numeric_finger_ik
+from .errors import HandModelError, UnknownNameError, UnsupportedJointError
+from .ik import (
+    FingerIKResult,
+    chain_reach,
+    compiled_numeric_finger_ik,
+    dlr_finger_ik,
+    numeric_finger_ik,
+)
 from .spatial import PalmPose
 
 #: The hands that pinograsp ships: name -> metadata file relative to ``robots/``.
@@ -141,8 +147,9 @@ class Hand:
         self.fingertip_radius = float(fingertip_radius)
         self.collision_shapes = collision_shapes
         self.ik_kind = ik_kind
-        #: the closed form of :meth:`ik`: "compiled" (pinograsp.ik_kernel) or "numpy" (the
-        #: reference, pinograsp.ik.dlr_finger_ik; the same choices, angles to ~1e-15 rad)
+        #: the IK of :meth:`ik`: "compiled" (the closed form of pinograsp.ik_kernel, the numeric
+        #: IK of pinograsp.numeric_ik_kernel) or "numpy" (the references pinograsp.ik.dlr_finger_ik
+        #: and numeric_finger_ik with CasADi; the same answers up to rounding)
         self.ik_backend = "compiled"
         self.urdf_path = urdf_path
         self.metadata_path = metadata_path
@@ -318,6 +325,56 @@ class Hand:
             functions.append(ca.Function(f"{f.name}_tip", [qf], [p, ca.jacobian(p, qf)]))
         return tuple(functions)
 
+    @cached_property
+    def _finger_reach(self) -> tuple:
+        """Each finger's :func:`~pinograsp.ik.chain_reach` ball (palm frame), or ``None`` each
+        when the tree has a joint that is not revolute or prismatic (or a mimic of those)."""
+        from .kinematic_tree import joint_motions
+
+        try:
+            motions = {m.joint_id: m for m in joint_motions(self.model, "reach bound")}
+        except UnsupportedJointError:
+            return (None,) * len(self.fingers)
+        model, out = self.model, []
+        for f in self.fingers:
+            tip = model.frames[f.tip_frame_id]
+            chain = list(model.supports[tip.parentJoint])[1:]
+            travel = np.zeros(len(chain))
+            for k, j in enumerate(chain):
+                m = motions[j]
+                if m.kind == "prismatic":
+                    extreme = max(abs(self.lower[m.q_index]), abs(self.upper[m.q_index]))
+                    travel[k] = abs(m.scaling) * extreme + abs(m.offset)
+            placements = np.array([m.placement for m in (motions[j] for j in chain)])
+            out.append(chain_reach(placements, tip.placement.homogeneous, travel))
+        return tuple(out)
+
+    @cached_property
+    def _compiled_fingers(self):
+        """Each finger's chain for the compiled numeric IK
+        (:class:`~pinograsp.numeric_ik_kernel.CompiledFinger`), or ``None`` when the tree has a
+        joint the compiled kinematics does not support."""
+        from .kinematics_kernel import compiled_tree
+        from .numeric_ik_kernel import CompiledFinger
+
+        try:
+            tree = compiled_tree(self.model)
+        except UnsupportedJointError:
+            return None
+        frames = self.model.frames
+        return tuple(
+            CompiledFinger(
+                tree=tree,
+                q_indices=np.asarray(f.q_indices, dtype=np.int64),
+                chain=np.asarray(self.model.supports[frames[f.tip_frame_id].parentJoint][1:],
+                                 dtype=np.int64),
+                nq=self.model.nq,
+                tip_joint=np.array([frames[f.tip_frame_id].parentJoint], dtype=np.int64),
+                tip_placement=frames[f.tip_frame_id].placement.homogeneous[None].copy(),
+            )
+            for f in self.fingers
+        )
+
     def _dlr_geometry(self, finger: Finger) -> _DLRFingerGeometry:
         """Check that ``finger`` is a DLR chain and read its base transform and lengths."""
         model = self.model
@@ -386,8 +443,15 @@ class Hand:
             p_B = (p - geo.base[:3, 3]) @ geo.base[:3, :3]
             return dlr_finger_ik(p_B, geo.lengths, lo, hi, tolerance=tolerance or 1e-9)
         if method == "numeric":
+            compiled = self._compiled_fingers if self.ik_backend == "compiled" else None
+            reach = self._finger_reach[index]
+            if compiled is not None and rng is None:
+                return compiled_numeric_finger_ik(
+                    compiled[index], p, lo, hi, tolerance=tolerance or 1e-6, reach=reach
+                )
             return numeric_finger_ik(
-                self._finger_functions[index], p, lo, hi, rng=rng, tolerance=tolerance or 1e-6
+                self._finger_functions[index], p, lo, hi, rng=rng, tolerance=tolerance or 1e-6,
+                reach=reach,
             )
         raise UnknownNameError("IK method", method, IK_KINDS)
 

@@ -248,6 +248,7 @@ def numeric_finger_ik(
     tolerance: float = 1e-6,
     polish_starts: int = 8,
     polish_radius: float = 0.001,
+    reach: tuple[np.ndarray, float] | None = None,
 ) -> FingerIKResult:
     """Damped least-squares IK with joint limits, batched over targets.
 
@@ -274,6 +275,10 @@ def numeric_finger_ik(
             batched iterations leave unsolved.
         polish_radius: [m] only targets missed by at most this are polished (the others are
             reported unreachable with their residual).
+        reach: (origin (3,), radius [m]) a ball that holds every fingertip position
+            (:func:`chain_reach`): a target outside it by more than ``tolerance`` is out of
+            reach whatever the start, so it gets no restarts (its residual is the first
+            start's).
     """
     targets = np.atleast_2d(np.asarray(targets, dtype=float))
     n_targets, n = len(targets), len(lower)
@@ -291,6 +296,7 @@ def numeric_finger_ik(
         return p, jac
 
     todo = np.arange(n_targets)
+    beyond = _beyond_reach(targets, reach, tolerance)
     q = best_q.copy()
     for attempt in range(restarts + 1):
         if attempt > 0:
@@ -319,13 +325,44 @@ def numeric_finger_ik(
         better = res < best_res[todo]
         best_q[todo[better]] = q[better]
         best_res[todo[better]] = res[better]
-        todo = todo[best_res[todo] > tolerance]
+        todo = todo[(best_res[todo] > tolerance) & ~beyond[todo]]
         if len(todo) == 0:
             break
-    # The few targets left near reach (corners of the joint box, near-singular poses) get a
-    # bounded trust-region least-squares polish, which handles active bounds exactly; a target
-    # that every start missed by more than ``polish_radius`` is out of reach (the polish would
-    # cost tens of milliseconds a target for nothing).
+    _polish(fk_jacobian, targets, lower, upper, best_q, best_res, todo, draws, restarts,
+            polish_starts, polish_radius, tolerance)
+    return FingerIKResult(q=best_q, reachable=best_res <= tolerance, residual=best_res)
+
+
+def chain_reach(placements: np.ndarray, tip: np.ndarray, travel: np.ndarray) -> tuple:
+    """A ball holding every position of a serial chain's tip: (centre (3,), radius [m]).
+
+    ``placements`` (c, 4, 4) are the chain's joint placements from the root (the first one's
+    origin is the centre: it does not move), ``tip`` (4, 4) the tip frame on the last joint,
+    ``travel`` (c,) [m] each prismatic joint's largest |coordinate| (0 for revolute ones).
+    Every later joint origin and the tip sit at fixed distances from the joint before them,
+    turned by the joints in between, and a prismatic joint adds at most its travel, so the tip
+    is within the sum of those distances (the triangle inequality).
+    """
+    lengths = [np.linalg.norm(p[:3, 3]) for p in placements[1:]] + [np.linalg.norm(tip[:3, 3])]
+    return np.asarray(placements[0][:3, 3], float), float(sum(lengths) + np.sum(travel))
+
+
+def _beyond_reach(targets: np.ndarray, reach, tolerance: float) -> np.ndarray:
+    """(N,) the targets outside the ``reach`` ball by more than ``tolerance``."""
+    if reach is None:
+        return np.zeros(len(targets), dtype=bool)
+    centre, radius = reach
+    return np.linalg.norm(targets - centre, axis=1) > radius + tolerance
+
+
+def _polish(
+    fk_jacobian, targets, lower, upper, best_q, best_res, todo, draws, restarts, polish_starts,
+    polish_radius, tolerance,
+) -> None:
+    """The targets ``todo`` left near reach (corners of the joint box, near-singular poses) get
+    a bounded trust-region least-squares polish, which handles active bounds exactly; a target
+    that every start missed by more than ``polish_radius`` is out of reach (the polish would
+    cost tens of milliseconds a target for nothing). Updates best_q, best_res in place."""
     for t in todo[best_res[todo] <= polish_radius]:
         for start in [best_q[t], *draws.take_polish(t, restarts, polish_starts)]:
             q_t, res_t = _bounded_least_squares(fk_jacobian, targets[t], lower, upper, start)
@@ -333,4 +370,42 @@ def numeric_finger_ik(
                 best_q[t], best_res[t] = q_t, res_t
             if best_res[t] <= tolerance:
                 break
+
+
+def compiled_numeric_finger_ik(
+    finger,
+    targets: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    restarts: int = 30,
+    max_iterations: int = 60,
+    damping: float = 1e-4,
+    tolerance: float = 1e-6,
+    polish_starts: int = 8,
+    polish_radius: float = 0.001,
+    reach: tuple[np.ndarray, float] | None = None,
+) -> FingerIKResult:
+    """:func:`numeric_finger_ik` (its per-target restarts, no caller's generator) with the
+    damped least squares in one compiled call (:func:`pinograsp.numeric_ik_kernel.dls_starts`)
+    and the polish on the compiled fingertip; ``finger`` a
+    :class:`~pinograsp.numeric_ik_kernel.CompiledFinger`."""
+    from .numeric_ik_kernel import dls_starts
+
+    targets = np.ascontiguousarray(np.atleast_2d(np.asarray(targets, dtype=float)))
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    n_targets, n = len(targets), len(lower)
+    draws = _RestartDraws(targets, lower, upper, restarts + polish_starts, None)
+    best_q = np.tile((lower + upper) / 2, (n_targets, 1))
+    best_res = np.full(n_targets, np.inf)
+    settings = (lower, upper, max_iterations, float(damping), float(tolerance))
+    dls_starts(targets, best_q[:, None, :].copy(), *settings, *finger.args(), best_q, best_res)
+    todo = np.flatnonzero((best_res > tolerance) & ~_beyond_reach(targets, reach, tolerance))
+    if len(todo) and restarts > 0:
+        starts = np.array([draws._of(int(t))[:restarts] for t in todo]).reshape(len(todo), -1, n)
+        q_todo, res_todo = best_q[todo], best_res[todo]
+        dls_starts(targets[todo], starts, *settings, *finger.args(), q_todo, res_todo)
+        best_q[todo], best_res[todo] = q_todo, res_todo
+        todo = todo[res_todo > tolerance]
+    _polish(finger.fk_jacobian, targets, lower, upper, best_q, best_res, todo, draws, restarts,
+            polish_starts, polish_radius, tolerance)
     return FingerIKResult(q=best_q, reachable=best_res <= tolerance, residual=best_res)

@@ -78,13 +78,22 @@ def compiled_tree(model: pin.Model) -> CompiledTree:
 @nb.njit(cache=True, nogil=True)
 def joint_poses(q, parent, placement, revolute, axis, q_index, scaling, offset, out) -> None:
     """Every joint's pose in the root frame into ``out`` (nj, 4, 4) (Pinocchio's ``oMi``)."""
-    nj = parent.shape[0]
+    chain_poses(
+        q, np.arange(1, parent.shape[0]), parent, placement, revolute, axis, q_index, scaling,
+        offset, out,
+    )
+
+
+@nb.njit(cache=True, nogil=True)
+def chain_poses(q, chain, parent, placement, revolute, axis, q_index, scaling, offset, out):
+    """The poses of the joints ``chain`` (parents before children, each one's parent the root
+    or listed before it) into their rows of ``out`` (nj, 4, 4); row 0 is the root."""
     local = np.empty((4, 4))
     tmp = np.empty((4, 4))
     for i in range(4):
         for j in range(4):
             out[0, i, j] = 1.0 if i == j else 0.0
-    for jt in range(1, nj):
+    for jt in chain:
         value = scaling[jt] * q[q_index[jt]] + offset[jt]
         for i in range(4):
             for j in range(4):

@@ -330,7 +330,13 @@ def approach_and_close(
         t = point + h * normal - R @ motion.centre_P  # grasp centre h along the normal
         palm = PalmPose(t, R)
         tips = palm.to_object(tips_P.reshape(-1, 3)).reshape(steps, F, 3)
-        gap = obj.signed_distance(tips.reshape(-1, 3)).reshape(steps, F) - r
+        # exact distances only where the convex hull's planes cannot certify a gap: elsewhere
+        # the bound is enough (the tip is at least that far out, so it does not touch)
+        points = tips.reshape(-1, 3)
+        distance = obj.distance_lower_bound(points)
+        near = distance <= r
+        distance[near] = obj.signed_distance(points[near])
+        gap = distance.reshape(steps, F) - r
         touched = gap <= 0
         if not touched.any(axis=0).all():
             continue  # some finger does not reach yet: come closer
@@ -342,7 +348,8 @@ def approach_and_close(
         ):
             return None
         rows = np.arange(F)
-        g0, g1 = gap[first - 1, rows], gap[first, rows]
+        g0 = obj.signed_distance(tips[first - 1, rows]) - r  # exact (it may be a bound above)
+        g1 = gap[first, rows]
         a = (g0 / (g0 - g1))[:, None]  # linear interpolation of each touch
         contact_tips = tips[first - 1, rows] + a * (tips[first, rows] - tips[first - 1, rows])
         surface, _ = obj.closest_points(contact_tips)

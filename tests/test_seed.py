@@ -61,6 +61,25 @@ def test_an_approach_puts_every_fingertip_on_the_surface(box_evaluator):
     assert found >= 5
 
 
+def test_the_hull_bound_changes_no_approach(box_evaluator, monkeypatch):
+    """The approach computes exact distances only where the convex hull's planes cannot
+    certify a gap; without that bound (every distance exact) every approach is the same."""
+    ev, obj = box_evaluator, box_evaluator.object
+    m = closing_motion(ev.hand)
+    rng = np.random.default_rng(2)
+    cases = []
+    for _ in range(40):
+        face = int(rng.integers(len(obj.faces)))
+        point = obj.vertices[obj.faces[face]].mean(axis=0)
+        cases.append((point, obj.face_normals[face], float(rng.uniform(-3, 3))))
+    bounded = [approach_and_close(ev, m, *c) for c in cases]
+    monkeypatch.setattr(obj, "distance_lower_bound", lambda p: np.full(len(p), -np.inf))
+    exact = [approach_and_close(ev, m, *c) for c in cases]
+    assert sum(x is not None for x in exact) >= 5
+    for a, b in zip(bounded, exact, strict=True):
+        assert (a is None and b is None) or np.array_equal(a, b)
+
+
 def test_approach_seed_is_quick_and_deterministic(box_evaluator):
     spent = []
     for seed in range(3):
