@@ -38,11 +38,10 @@ def affine_residual(W, i, origin, basis, k, v):
 
 
 @njit(cache=True, nogil=True)
-def facet_plane(W, verts, interior, scale, out_u):
+def facet_plane(W, verts, interior, scale, out_u, Q, v):
     """Unit normal (into out_u) and offset of the hyperplane through W[verts] (6 wrenches),
-    oriented so that ``interior`` is inside; nan when the six are nearly affinely dependent."""
-    Q = np.empty((5, 6))
-    v = np.empty(6)
+    oriented so that ``interior`` is inside; nan when the six are nearly affinely dependent.
+    Q (5, 6) and v (6,) are scratch."""
     origin = W[verts[0]]
     for k in range(5):
         row = W[verts[k + 1]]
@@ -56,21 +55,26 @@ def facet_plane(W, verts, interior, scale, out_u):
             return np.nan
         for j in range(6):
             Q[k, j] = v[j] / nv
+    # the coordinate axis farthest from the span (residual norm^2 1 - sum_m Q[m, axis]^2, at
+    # least 1/6 for the best axis): its residual, normalised, is u
     best, best_norm = -1, 0.0
-    for axis in range(6):  # the coordinate axis farthest from the span: its residual is u
-        for j in range(6):
-            v[j] = 0.0
-        v[axis] = 1.0
-        for _ in range(2):
-            for m in range(5):
-                subtract_projection(v, Q[m])
-        nv = np.sqrt(dot(v, v))
-        if nv > best_norm:
-            best, best_norm = axis, nv
-            for j in range(6):
-                out_u[j] = v[j] / nv
+    for axis in range(6):
+        r2 = 1.0
+        for m in range(5):
+            r2 -= Q[m, axis] * Q[m, axis]
+        if r2 > best_norm:
+            best, best_norm = axis, r2
     if best < 0:
         return np.nan
+    for j in range(6):
+        v[j] = 0.0
+    v[best] = 1.0
+    for _ in range(2):
+        for m in range(5):
+            subtract_projection(v, Q[m])
+    nv = np.sqrt(dot(v, v))
+    for j in range(6):
+        out_u[j] = v[j] / nv
     b = -dot(out_u, origin)
     if dot(out_u, interior) + b > 0.0:
         for j in range(6):
@@ -176,13 +180,14 @@ def expanding_polytope(P, n, Wc, rtol, scale, out_u, out_verts, out_info):
     alive = np.zeros(cap, dtype=np.bool_)
     count = 0
     u = np.empty(6)
+    Qs, vs = np.empty((5, 6)), np.empty(6)  # facet_plane's scratch
     for drop in range(7):
         m = 0
         for k in range(7):
             if k != drop:
                 verts[count, m] = chosen[k]
                 m += 1
-        b = facet_plane(P, verts[count], interior, scale, u)
+        b = facet_plane(P, verts[count], interior, scale, u, Qs, vs)
         if np.isnan(b):
             return 2, 0.0
         normals[count], offsets[count], alive[count] = u, b, True
@@ -272,7 +277,7 @@ def expanding_polytope(P, n, Wc, rtol, scale, out_u, out_verts, out_info):
                     verts, normals, offsets, alive = verts2, normals2, offsets2, alive2
                 verts[count] = verts[f]
                 verts[count, k] = support
-                b = facet_plane(P, verts[count], interior, scale, u)
+                b = facet_plane(P, verts[count], interior, scale, u, Qs, vs)
                 if np.isnan(b):
                     return 2, 0.0
                 normals[count], offsets[count], alive[count] = u, b, True
