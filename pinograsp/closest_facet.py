@@ -97,10 +97,10 @@ def closest_facets(W: np.ndarray, threads: int = 1):
 
 
 def epsilons(W: np.ndarray, threads: int = 1) -> np.ndarray:
-    """epsilon of conv(W_b) for a batch (B, n, 6), as :func:`pinograsp.quality.epsilon_of_wrenches`
+    """epsilon of conv(W_b) for a batch (B, n, 6), as :func:`pinograsp.wrench_hull.epsilon_of_wrenches`
     computes it from the full hull (0 when the origin is not strictly inside); the sets the
     expanding polytope cannot decide, and sets of more than 64 wrenches, go to qhull."""
-    from .quality import epsilon_of_wrenches
+    from .wrench_hull import epsilon_of_wrenches
 
     W = np.asarray(W, dtype=float)
     n = W.shape[1]
@@ -116,10 +116,10 @@ def epsilons(W: np.ndarray, threads: int = 1) -> np.ndarray:
 def epsilon_linf(W_per_contact: np.ndarray) -> float:
     """epsilon of the L-infinity wrench set (the Minkowski sum over contacts of conv({0} u W_i),
     W_per_contact (k, m, 6)) by the expanding polytope on the sum's support function; equal to
-    :func:`pinograsp.quality.epsilon_linf_hull` (the sum's full hull); a set it cannot decide
+    :func:`pinograsp.wrench_hull.epsilon_linf_hull` (the sum's full hull); a set it cannot decide
     goes there."""
     from .closest_facet_kernel import closest_facet_minkowski
-    from .quality import epsilon_linf_hull
+    from .wrench_hull import epsilon_linf_hull
 
     Wc = np.ascontiguousarray(W_per_contact, dtype=float)
     info = np.zeros(2, dtype=np.int64)
