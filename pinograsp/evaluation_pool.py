@@ -3,7 +3,7 @@
 The swarm's and the seed search's batches (tens of candidates) are scored by Python code a
 candidate (``docs/performance.md``), which one process runs on one core. A run with
 ``workers: 2`` (the default on a machine with two cores) starts one *helper*: a separate Python
-process (``python -m pinograsp.evaluation_pool``) that builds the same evaluator from the same
+process (``python -m pinograsp.evaluation_worker``) that builds the same evaluator from the same
 configuration and, for every batch of at least :data:`MIN_SPLIT` candidates, scores every second
 candidate while the run's own process scores the others. A candidate's evaluation does not
 depend on the other candidates of its batch (the numeric IK draws its restarts per target), so
@@ -109,7 +109,7 @@ class EvaluationHelper:
             p for p in (package_root, env.get("PYTHONPATH")) if p
         )
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "pinograsp.evaluation_pool"],
+            [sys.executable, "-m", "pinograsp.evaluation_worker"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
@@ -266,51 +266,3 @@ atexit.register(close_helpers)
 def split_batch(n: int, parts: int) -> list[np.ndarray]:
     """Indices of a batch of ``n`` split round robin into ``parts`` (the first is the run's)."""
     return [np.arange(k, n, parts) for k in range(parts)]
-
-
-# ---------------------------------------------------------------------- the helper's side
-def _worker_main() -> None:  # pragma: no cover - runs in the helper process (tested end to end)
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    inbox = sys.stdin.fileno()
-    outbox = os.dup(sys.stdout.fileno())
-    null = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(null, sys.stdout.fileno())  # a library's print must not reach the protocol
-
-    def send(message: tuple) -> None:
-        write_message(outbox, message)
-
-    evaluator = None
-    while True:
-        try:
-            message = read_message(inbox)
-        except (EOFError, OSError):
-            return
-        try:
-            if message[0] == "setup":
-                from .config import validate_run_config
-                from .setup import build_setup
-
-                config = validate_run_config(message[1])
-                evaluator = build_setup(config, Path(message[2])).evaluator
-                evaluator.threads = 1
-                send(("ready", evaluator_signature(evaluator)))
-            elif message[0] == "evaluate":
-                if evaluator is None:
-                    raise RuntimeError("evaluate before setup")
-                _, X, details, stop_early = message
-                before = dict(evaluator.timings)
-                out = evaluator._run_local(X, details, stop_early, threads=1)
-                timings = {
-                    k: v - before.get(k, 0) for k, v in evaluator.timings.items()
-                }
-                send(("result", out, timings))
-            else:
-                raise RuntimeError(f"unknown message {message[0]!r}")
-        except Exception as exc:  # noqa: BLE001 - the run's process decides what to do
-            send(("error", f"{type(exc).__name__}: {exc}"))
-
-
-if __name__ == "__main__":  # pragma: no cover
-    _worker_main()
