@@ -207,11 +207,11 @@ def test_capsule_and_sphere_pair_distances_equal_coal():
 def test_the_fast_path_equals_the_reference_path(name):
     """The shipped evaluator (compiled closest points, checks, closed-form IK and squeeze
     programme, expanding polytope) and the reference one (coal point queries, the numpy/coal checks, numpy's
-    closed form, scipy's linprog, qhull) agree on 252 candidates around the best-known grasp: the
+    closed form, scipy's linprog, qhull) agree on 252 candidates around the seed grasp: the
     same feasibility and violations (kind and where; sizes to 1e-12 m), epsilon and Q to 1e-9,
     n_c to 1e-9 of itself (``tools/evaluator_equality.py`` runs 10,000)."""
-    from pinograsp.best_known import load_best_known
     from pinograsp.config import validate_run_config
+    from pinograsp.seed import find_seed_grasp
     from pinograsp.setup import build_setup
 
     fast = build_setup(validate_run_config({"object": {"name": name}})).evaluator
@@ -223,7 +223,9 @@ def test_the_fast_path_equals_the_reference_path(name):
     ref.check_backend = "python"
     ref.hand.ik_backend = "numpy"
     assert ref.hand is not fast.hand
-    x0 = np.array(load_best_known("dlr_hit2", name).feasible["x"])
+    # around the approach seed grasp: the best-known grasps sit on the fingers' reach, where
+    # nearly every perturbation is unreachable and the squeeze and epsilon are not reached
+    x0 = find_seed_grasp(fast, np.random.default_rng(0)).x
     rng = np.random.default_rng(1)
     span = fast.upper - fast.lower
     scales = 10.0 ** rng.uniform(-4, -2, size=(252, 1))

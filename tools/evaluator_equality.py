@@ -7,7 +7,7 @@ compiled AABB tree, the compiled geometric checks and closed-form IK, the squeez
 built and solved by the compiled simplex, epsilon from the expanding polytope) and one on the reference path (coal's point
 queries, the numpy/coal checks, numpy's closed form, scipy's linprog, qhull's full hull), score the same
 candidates: a third uniformly random in the box, the rest Gaussian perturbations (0.01 % to 2 % of
-the box) of the stored best-known grasp, so that every check is reached. For each candidate the
+the box) of the approach seed grasp (seed 0), so that every check is reached. For each candidate the
 feasibility, the set of violations (kind and where), their sizes, epsilon, n_c and Q are compared.
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from pinograsp.best_known import load_best_known  # noqa: E402
 from pinograsp.config import validate_run_config  # noqa: E402
+from pinograsp.seed import find_seed_grasp  # noqa: E402
 from pinograsp.setup import build_setup  # noqa: E402
 
 
@@ -90,7 +90,7 @@ def main() -> None:
     args = parser.parse_args()
     for name in args.objects:
         fast, reference = evaluators(name)
-        x0 = np.array(load_best_known("dlr_hit2", name).feasible["x"])
+        x0 = find_seed_grasp(fast, np.random.default_rng(0)).x  # near reach limits: not the best known
         X = candidates(fast, x0, args.candidates, np.random.default_rng(0))
         a, b = [], []
         for lo in range(0, len(X), 42):  # swarm-sized batches, as a run scores them
