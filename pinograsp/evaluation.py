@@ -36,9 +36,9 @@ from . import closest_facet
 from .charts import Chart
 from .contact import Contact
 from .contact_models import ContactModel, PointContact
-from .errors import PinograspError, UnknownNameError, UnsupportedJointError
+from .errors import PinograspError, UnknownNameError
 from .hands import Hand
-from .kinematics_kernel import CompiledTree, compiled_tree
+from .kinematics_kernel import CompiledTree
 from .objectives import GraspMeasures, Objective, get_term
 from .objects import GraspObject
 from .quality import FORCE_CLOSURE_RTOL, clears_force_closure, epsilon_of_wrenches
@@ -389,10 +389,7 @@ class GraspEvaluator:
         self._k_tip_placement = np.ascontiguousarray(
             [frames[f.tip_frame_id].placement.homogeneous for f in fingers], dtype=float
         )
-        try:  # the compiled kinematics, or Pinocchio's for a tree it does not support
-            self._tree = compiled_tree(self.hand.model)
-        except UnsupportedJointError:
-            self._tree = None
+        self._tree = self.hand.compiled_tree  # None: Pinocchio's FK (a tree it does not support)
         nj = self.hand.model.njoints
         self._k_no_tree = CompiledTree(  # typed placeholders when the kernel reads the FK
             np.zeros(nj, dtype=np.int64), np.zeros((nj, 4, 4)), np.zeros(nj, dtype=np.bool_),

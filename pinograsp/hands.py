@@ -326,27 +326,34 @@ class Hand:
         return tuple(functions)
 
     @cached_property
+    def compiled_tree(self):
+        """The kinematic tree for the compiled kernels
+        (:func:`pinograsp.kinematics_kernel.compiled_tree`), or ``None`` when it has a joint
+        they do not support (then Pinocchio and CasADi do the kinematics)."""
+        from .kinematics_kernel import compiled_tree
+
+        try:
+            return compiled_tree(self.model)
+        except UnsupportedJointError:
+            return None
+
+    @cached_property
     def _finger_reach(self) -> tuple:
         """Each finger's :func:`~pinograsp.ik.chain_reach` ball (palm frame), or ``None`` each
         when the tree has a joint that is not revolute or prismatic (or a mimic of those)."""
-        from .kinematic_tree import joint_motions
-
-        try:
-            motions = {m.joint_id: m for m in joint_motions(self.model, "reach bound")}
-        except UnsupportedJointError:
+        tree = self.compiled_tree
+        if tree is None:
             return (None,) * len(self.fingers)
         model, out = self.model, []
         for f in self.fingers:
             tip = model.frames[f.tip_frame_id]
-            chain = list(model.supports[tip.parentJoint])[1:]
-            travel = np.zeros(len(chain))
-            for k, j in enumerate(chain):
-                m = motions[j]
-                if m.kind == "prismatic":
-                    extreme = max(abs(self.lower[m.q_index]), abs(self.upper[m.q_index]))
-                    travel[k] = abs(m.scaling) * extreme + abs(m.offset)
-            placements = np.array([m.placement for m in (motions[j] for j in chain)])
-            out.append(chain_reach(placements, tip.placement.homogeneous, travel))
+            chain = np.asarray(model.supports[tip.parentJoint][1:], dtype=np.int64)
+            extreme = np.maximum(np.abs(self.lower), np.abs(self.upper))[tree.q_index[chain]]
+            travel = np.where(
+                tree.revolute[chain], 0.0,
+                np.abs(tree.scaling[chain]) * extreme + np.abs(tree.offset[chain]),
+            )
+            out.append(chain_reach(tree.placement[chain], tip.placement.homogeneous, travel))
         return tuple(out)
 
     @cached_property
@@ -354,12 +361,10 @@ class Hand:
         """Each finger's chain for the compiled numeric IK
         (:class:`~pinograsp.numeric_ik_kernel.CompiledFinger`), or ``None`` when the tree has a
         joint the compiled kinematics does not support."""
-        from .kinematics_kernel import compiled_tree
         from .numeric_ik_kernel import CompiledFinger
 
-        try:
-            tree = compiled_tree(self.model)
-        except UnsupportedJointError:
+        tree = self.compiled_tree
+        if tree is None:
             return None
         frames = self.model.frames
         return tuple(
