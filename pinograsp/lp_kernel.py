@@ -25,6 +25,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .dense_kernel import solve_in_place
+
 #: status of :func:`solve_shortfall_lp`
 OPTIMAL, INFEASIBLE, FAILED = 0, 1, 2
 
@@ -70,36 +72,8 @@ def _basis_matrix(A: np.ndarray, basis: np.ndarray) -> np.ndarray:
 def _solve(B: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
     """x with B x = rhs (n, n) by Gaussian elimination with partial pivoting, and whether B was
     clearly non-singular (every pivot above 1e-13 of B's largest entry)."""
-    n = B.shape[0]
-    A = B.copy()
     x = rhs.copy()
-    top = 0.0
-    for i in range(n):
-        for j in range(n):
-            top = max(top, abs(A[i, j]))
-    for c in range(n):
-        p = c
-        for r in range(c + 1, n):
-            if abs(A[r, c]) > abs(A[p, c]):
-                p = r
-        if not abs(A[p, c]) > 1e-13 * top:
-            return x, False
-        if p != c:
-            for j in range(n):
-                A[c, j], A[p, j] = A[p, j], A[c, j]
-            x[c], x[p] = x[p], x[c]
-        for r in range(c + 1, n):
-            f = A[r, c] / A[c, c]
-            if f != 0.0:
-                for j in range(c, n):
-                    A[r, j] -= f * A[c, j]
-                x[r] -= f * x[c]
-    for c in range(n - 1, -1, -1):
-        s = x[c]
-        for j in range(c + 1, n):
-            s -= A[c, j] * x[j]
-        x[c] = s / A[c, c]
-    return x, True
+    return x, solve_in_place(B.copy(), x, 1e-13)
 
 
 @nb.njit(cache=True, nogil=True)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .dense_kernel import solve_in_place
 from .kinematics_kernel import CompiledTree, chain_poses, frame_positions, point_jacobian
 
 
@@ -50,25 +51,7 @@ def _dls(J, err, damping, blocked, dq, A, x) -> None:
                     s += J[i, a] * J[j, a]
             A[i, j] = s + (damping * damping if i == j else 0.0)
     x[:] = err
-    for c in range(3):  # partial pivoting
-        p = c
-        for r in range(c + 1, 3):
-            if abs(A[r, c]) > abs(A[p, c]):
-                p = r
-        if p != c:
-            for j in range(3):
-                A[c, j], A[p, j] = A[p, j], A[c, j]
-            x[c], x[p] = x[p], x[c]
-        for r in range(c + 1, 3):
-            f = A[r, c] / A[c, c]
-            for j in range(c, 3):
-                A[r, j] -= f * A[c, j]
-            x[r] -= f * x[c]
-    for c in range(2, -1, -1):
-        s = x[c]
-        for j in range(c + 1, 3):
-            s -= A[c, j] * x[j]
-        x[c] = s / A[c, c]
+    solve_in_place(A, x, 0.0)  # damped: positive definite
     for a in range(n):
         if blocked[a]:
             dq[a] = 0.0
