@@ -97,3 +97,16 @@ def u_shape(tmp: Path):
     trimesh.repair.fix_normals(mesh)
     assert mesh.is_watertight and mesh.volume > 0
     return mesh_object(tmp, mesh, "u_shape")
+
+
+def continuous_joint_model(tmp: Path):
+    """A Pinocchio model of one continuous joint ``spin`` (JointModelRUBZ, nq = 2): a joint type
+    the kinematics back-ends do not support."""
+    import pinocchio as pin
+
+    urdf = tmp / "cont.urdf"
+    urdf.write_text(
+        '<robot name="c"><link name="base"/><joint name="spin" type="continuous">'
+        '<parent link="base"/><child link="l"/><axis xyz="0 0 1"/></joint><link name="l"/></robot>'
+    )
+    return pin.buildModelFromUrdf(str(urdf), mimic=True)

@@ -6,6 +6,7 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 import pytest
+from _sim_hands import continuous_joint_model
 from conftest import assert_close
 
 from pinograsp.casadi_kinematics import CasadiKinematics
@@ -79,12 +80,7 @@ def test_mimic_scaling_offset_prismatic_and_unaligned(tmp_path):
 
 
 def test_unsupported_joint_is_named(tmp_path):
-    urdf = tmp_path / "cont.urdf"
-    urdf.write_text(
-        '<robot name="c"><link name="base"/><joint name="spin" type="continuous">'
-        '<parent link="base"/><child link="l"/><axis xyz="0 0 1"/></joint><link name="l"/></robot>'
-    )
-    model = pin.buildModelFromUrdf(str(urdf), mimic=True)
+    model = continuous_joint_model(tmp_path)
     with pytest.raises(UnsupportedJointError) as err:
         CasadiKinematics(model)
     msg = str(err.value)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from _sim_hands import cartesian_hand
+from _sim_hands import cartesian_hand, continuous_joint_model
 
 from pinograsp.errors import UnsupportedJointError
 from pinograsp.kinematics_kernel import (
@@ -82,12 +82,7 @@ def test_a_cartesian_finger_by_hand(tmp_path):
 
 
 def test_unsupported_joint_is_named(tmp_path):
-    urdf = tmp_path / "cont.urdf"
-    urdf.write_text(
-        '<robot name="c"><link name="base"/><joint name="spin" type="continuous">'
-        '<parent link="base"/><child link="l"/><axis xyz="0 0 1"/></joint><link name="l"/></robot>'
-    )
-    model = pin.buildModelFromUrdf(str(urdf), mimic=True)
+    model = continuous_joint_model(tmp_path)
     with pytest.raises(UnsupportedJointError, match="'spin' has type JointModelRUBZ, which the"
                        " compiled kinematics does not support"):
         compiled_tree(model)
