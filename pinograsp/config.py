@@ -278,6 +278,16 @@ class OptimizerConfig(ConfigSection):
     cma_sigma: float = Field(
         0.02, gt=0, le=1, description="cmaes: initial step size (fraction of the box)"
     )
+    palm_coordinates: Literal["object", "grasp_centre"] = Field(
+        "object",
+        description="cmaes, cmaes_race, cmaes_hybrid: what the search moves the palm in: the "
+        "candidate's object frame, or grasp_centre (the palm relative to the contacts' "
+        "fingertip centroid, a rotation turning the hand about its fingertips; "
+        "pinograsp.methods.coordinates)",
+    )
+    palm_offset_range: float = Field(
+        0.1, gt=0, description="grasp_centre: [m] half-size of the palm offset's cube"
+    )
     race_starts: int = Field(
         2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"
     )
@@ -310,10 +320,10 @@ class OptimizerConfig(ConfigSection):
 
     @model_validator(mode="after")
     def _method_and_budget(self) -> OptimizerConfig:
-        from .methods import check_budget
+        from .methods import check_settings
 
         try:
-            check_budget(self)  # an unknown method (listing the methods), too small a budget
+            check_settings(self)  # an unknown method (listing them), too small a budget, ...
         except PinograspError as exc:
             raise ValueError(str(exc)) from exc
         return self

@@ -7,6 +7,11 @@ tests) before the budget is spent, a new one starts from the best grasp so far w
 population (IPOP, Auger & Hansen 2005). Every exact evaluation counts: the last generation is cut
 to what the budget leaves (those candidates are scored, not told to ``cma``). Deterministic under
 the run's seed (``cma`` is seeded from the run's generator).
+
+``optimizer.palm_coordinates`` chooses what the search moves the palm in: the candidate's own
+object frame (``object``), or relative to the grasp centre (``grasp_centre``,
+:mod:`pinograsp.methods.coordinates`: a rotation step turns the hand about its fingertips), the
+default configuration's choice since session 9 (``docs/best_known.md``).
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import warnings
 import numpy as np
 
 from ..optimizers import HistoryPoint, OptimizationResult
+from .coordinates import search_coordinates
 from .problem import BoxProblem
 
 #: candidates the run keeps (the best of all it scored) for a refinement after it
@@ -50,38 +56,62 @@ class CmaesSearch:
         rng: seeds ``cma`` at every (re)start.
         budget: the most evaluations this search may ever get (``cma``'s ``maxfevals``).
         method: the name in the result.
-        start: (n,) a start other than the problem's seed.
+        start: (n,) a start (a candidate) other than the problem's seed.
+
+    The search point u in [0, 1]^n maps to the box of the search coordinates
+    (``settings.palm_coordinates``) and from there to a candidate (:meth:`candidates`); the
+    history, the best and the kept candidates are the problem's candidates.
     """
 
     def __init__(self, problem, settings, rng, budget: int, method: str, start=None):
         self.problem, self.settings, self.rng = problem, settings, rng
         self.budget, self.method = int(budget), method
-        lower, span = problem.lower, problem.span
-        n = len(lower)
+        self.coordinates = search_coordinates(problem, settings)
+        if self.coordinates is None:
+            self.lower, self.span = problem.lower, problem.span
+        else:
+            self.lower = self.coordinates.lower
+            self.span = self.coordinates.upper - self.coordinates.lower
+        n = len(self.lower)
         self.started = time.perf_counter()
         self.t0 = problem.start_time if problem.start_time is not None else self.started
         if start is None and problem.seeds is not None:
             start = problem.seeds[0]
-        centre = (np.asarray(start, float) - lower) / span if start is not None else np.full(n, 0.5)
+        if start is None:
+            centre = np.full(n, 0.5)
+        else:
+            start = np.asarray(start, float)
+            if self.coordinates is not None:
+                start = self.coordinates.coordinates(start)[0]
+            centre = (start - self.lower) / self.span
         self.best_u, self.best_q = np.clip(centre, 0.0, 1.0), -np.inf
+        self.best_x = self.candidates(self.best_u[None])[0]
         self.evaluations, self.history, self.restarts = 0, [], 0
         self.kept_x, self.kept_q = np.empty((0, n)), np.empty(0)
         self.popsize = int(settings.swarm_size)
         self.status = "completed"
         self.es = None
 
+    def candidates(self, U: np.ndarray) -> np.ndarray:
+        """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
+        Y = self.lower + np.clip(U, 0.0, 1.0) * self.span
+        return Y if self.coordinates is None else self.coordinates.candidates(Y)
+
     def snapshot(self) -> OptimizationResult:
-        lower, span = self.problem.lower, self.problem.span
         return OptimizationResult(
-            x=lower + self.best_u * span,
+            x=self.best_x.copy(),
             quality=float(self.best_q),
             evaluations=self.evaluations,
             wall_time_s=time.perf_counter() - self.started,
             status=self.status,
             history=list(self.history),
             method=self.method,
-            info={"restarts": self.restarts, "final_popsize": self.popsize},
-            swarm_x=lower + self.kept_x * span,
+            info={
+                "restarts": self.restarts,
+                "final_popsize": self.popsize,
+                "palm_coordinates": getattr(self.settings, "palm_coordinates", "object"),
+            },
+            swarm_x=self.kept_x.copy(),
             swarm_quality=self.kept_q.copy(),
         )
 
@@ -89,7 +119,7 @@ class CmaesSearch:
         """Spend evaluations until ``until`` in all (at most :attr:`budget`)."""
         import cma
 
-        problem, lower, span = self.problem, self.problem.lower, self.problem.span
+        problem = self.problem
         until = min(int(until), self.budget)
         while self.evaluations < until:
             if self.es is None:
@@ -107,12 +137,14 @@ class CmaesSearch:
             while self.evaluations < until and not es.stop():
                 U = np.array(es.ask())
                 U = U[: until - self.evaluations]
-                q = np.asarray(problem.objective(lower + np.clip(U, 0.0, 1.0) * span), float)
+                X = self.candidates(U)
+                q = np.asarray(problem.objective(X), float)
                 self.evaluations += len(U)
                 k = int(np.argmax(q))
                 if q[k] > self.best_q:
                     self.best_q, self.best_u = float(q[k]), np.clip(U[k], 0.0, 1.0)
-                kept_x = np.vstack([self.kept_x, np.clip(U, 0.0, 1.0)])
+                    self.best_x = X[k].copy()
+                kept_x = np.vstack([self.kept_x, X])
                 kept_q = np.concatenate([self.kept_q, q])
                 order = np.argsort(-kept_q, kind="stable")[:ARCHIVE_SIZE]
                 self.kept_x, self.kept_q = kept_x[order], kept_q[order]
