@@ -1,7 +1,8 @@
 # pinograsp's defaults: the DLR/HIT II hand, the low-distortion chart (direction where the object
 # is star-shaped about its COM, else projection), the isotropy-rewarding objective, and CMA-ES
 # (cma, IPOP restarts) from the approach seed grasp: better than the paper's PSO at the same 10,000
-# evaluations on both paper objects (p = 0.002, every final grasp holding; docs/best_known.md).
+# evaluations on both paper objects (p = 0.002, every final grasp holding; docs/best_known.md),
+# moving the palm relative to the grasp centre (palm_coordinates; better on the duck, p = 0.006).
 # Point it at your own mesh:  pinograsp run configs/default.yaml --set object.path=my.stl --set object.scale=0.001
 name: default
 seed: 0
@@ -10,4 +11,5 @@ object: {name: parallelepiped}
 chart: {kind: auto}
 contact: {mu: 0.4, num_edges: 8, torque_scale: null}
 objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
-optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.02}
+optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.02,
+            palm_coordinates: grasp_centre}

@@ -320,10 +320,10 @@ class OptimizerConfig(ConfigSection):
 
     @model_validator(mode="after")
     def _method_and_budget(self) -> OptimizerConfig:
-        from .methods import check_settings
+        from .methods import check_budget
 
         try:
-            check_settings(self)  # an unknown method (listing them), too small a budget, ...
+            check_budget(self)  # an unknown method (listing the methods), too small a budget
         except PinograspError as exc:
             raise ValueError(str(exc)) from exc
         return self

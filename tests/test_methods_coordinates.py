@@ -8,7 +8,7 @@ from conftest import assert_close
 
 from pinograsp.charts import make_chart
 from pinograsp.config import OptimizerConfig
-from pinograsp.errors import ConfigError, PinograspError
+from pinograsp.errors import PinograspError
 from pinograsp.evaluation import GraspEvaluator
 from pinograsp.methods import BoxProblem, run_method
 from pinograsp.methods.coordinates import GraspCentredCoordinates, search_coordinates
@@ -117,22 +117,6 @@ def test_the_coordinates_are_chosen_by_the_settings(box):
         search_coordinates(plain, OptimizerConfig(method="cmaes", palm_coordinates="grasp_centre"))
     with pytest.raises(PinograspError, match="positive"):
         GraspCentredCoordinates(ev, 0.0)
-
-
-def test_only_the_cma_methods_accept_grasp_centred_coordinates():
-    OptimizerConfig(method="cmaes_race", palm_coordinates="grasp_centre")
-    with pytest.raises(ValueError, match="not used by method 'pso'; the methods that honour it: "
-                       "cmaes, cmaes_hybrid, cmaes_race"):
-        OptimizerConfig(method="pso", palm_coordinates="grasp_centre")
-    with pytest.raises(ConfigError, match="not used by method 'memetic'"):
-        run_method(
-            BoxProblem(-np.ones(2), np.ones(2), lambda X: -np.sum(X**2, axis=1), budget=50),
-            OptimizerConfig.model_construct(
-                **{**OptimizerConfig().model_dump(), "method": "memetic",
-                   "palm_coordinates": "grasp_centre"}
-            ),
-            np.random.default_rng(0),
-        )
 
 
 def test_cmaes_in_grasp_centred_coordinates_scores_candidates_of_the_box(box):

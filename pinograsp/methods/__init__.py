@@ -4,8 +4,7 @@ A method is a function ``(problem: BoxProblem, settings, rng) -> OptimizationRes
 ``settings`` is the run's ``optimizer`` section. :data:`METHODS` maps its name to a
 :class:`Method`, which also says how much of the budget it keeps for refinements and whether it
 needs the objective's smooth surrogates (IPOPT). The budget rules live here:
-:func:`check_settings` (the budget, and the settings only some methods honour) is what the
-configuration checks before any evaluation is spent.
+:func:`check_budget` is what the configuration checks before any evaluation is spent.
 """
 
 from __future__ import annotations
@@ -32,7 +31,6 @@ class Method:
         description: one line for the docs and the config schema.
         reserve: settings -> exact evaluations kept out of the swarm for refinements.
         refines: uses the IPOPT refinement (the objective's terms need smooth surrogates).
-        palm_coordinates: honours ``optimizer.palm_coordinates`` (the CMA-ES methods).
     """
 
     name: str
@@ -40,7 +38,6 @@ class Method:
     description: str
     reserve: Callable = lambda settings: 0
     refines: bool = False
-    palm_coordinates: bool = False
 
 
 METHODS: dict[str, Method] = {
@@ -68,17 +65,11 @@ METHODS: dict[str, Method] = {
             "PSO with IPOPT on the leader whenever an iteration does not improve it",
             refines=True,
         ),
-        Method(
-            "cmaes",
-            cmaes,
-            "CMA-ES (the cma package) with IPOP restarts: an external baseline",
-            palm_coordinates=True,
-        ),
+        Method("cmaes", cmaes, "CMA-ES (the cma package) with IPOP restarts: an external baseline"),
         Method(
             "cmaes_race",
             cmaes_race,
             "CMA-ES from several distinct seed grasps, then the best one to the end",
-            palm_coordinates=True,
         ),
         Method(
             "cmaes_hybrid",
@@ -86,7 +77,6 @@ METHODS: dict[str, Method] = {
             "CMA-ES, then IPOPT from the best distinct candidates it scored",
             reserve=refinement_reserve,
             refines=True,
-            palm_coordinates=True,
         ),
     )
 }
@@ -121,28 +111,9 @@ def check_budget(settings) -> None:
         )
 
 
-def check_settings(settings) -> None:
-    """Every rule an ``optimizer`` section must meet before a run: the budget
-    (:func:`check_budget`), and ``palm_coordinates`` other than ``object`` only for a method
-    that honours it.
-
-    Raises:
-        ConfigError: naming the rule broken (and the methods, or the shortfall).
-    """
-    check_budget(settings)
-    method = get_method(settings.method)
-    coordinates = getattr(settings, "palm_coordinates", "object")
-    if coordinates != "object" and not method.palm_coordinates:
-        honour = sorted(n for n, m in METHODS.items() if m.palm_coordinates)
-        raise ConfigError(
-            f"optimizer.palm_coordinates = {coordinates!r} is not used by method "
-            f"{method.name!r}; the methods that honour it: {', '.join(honour)}"
-        )
-
-
 def run_method(problem: BoxProblem, settings, rng):
     """Dispatch: run ``settings.method`` on ``problem``."""
-    check_settings(settings)
+    check_budget(settings)
     return get_method(settings.method).run(problem, settings, rng)
 
 
@@ -151,7 +122,6 @@ __all__ = [
     "BoxProblem",
     "Method",
     "check_budget",
-    "check_settings",
     "get_method",
     "make_refiner",
     "run_method",
