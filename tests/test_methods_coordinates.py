@@ -153,3 +153,21 @@ def test_cmaes_in_grasp_centred_coordinates_scores_candidates_of_the_box(box):
         np.random.default_rng(3),
     )
     assert not np.array_equal(a.x, object_frame.x)
+
+
+def test_a_start_outside_the_offset_cube_is_refused_with_the_size_it_needs(box):
+    """The seed grasp's palm sits about 5 cm from the grasp-centred position: a 1 cm cube
+    cannot start the search there, and the error says what to set."""
+    ev, seed = box
+    coords = GraspCentredCoordinates(ev, 0.1)
+    z = coords.coordinates(seed.x)[0]
+    d = z[-6:-3]
+    assert 0.01 < np.abs(d).max() < 0.1
+    coords.require_inside(z)  # inside the default cube: no error
+    settings = OptimizerConfig(method="cmaes", max_evaluations=100, swarm_size=10,
+                               palm_coordinates="grasp_centre", palm_offset_range=0.01)
+    problem = BoxProblem(ev.lower, ev.upper, lambda X: ev.evaluate_batch(X).quality, budget=100,
+                         seeds=seed.x[None], evaluator=ev)
+    need = f"{np.abs(d).max():.3f}"
+    with pytest.raises(PinograspError, match=f"palm_offset_range = 0.01 m; set it to at least {need}"):
+        run_method(problem, settings, np.random.default_rng(0))

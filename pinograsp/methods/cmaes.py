@@ -83,6 +83,7 @@ class CmaesSearch:
             start = np.asarray(start, float)
             if self.coordinates is not None:
                 start = self.coordinates.coordinates(start)[0]
+                self.coordinates.require_inside(start)
             centre = (start - self.lower) / self.span
         self.best_u, self.best_q = np.clip(centre, 0.0, 1.0), -np.inf
         self.best_x = self.candidates(self.best_u[None])[0]

@@ -77,6 +77,19 @@ class GraspCentredCoordinates:
         return Z
 
 
+    def require_inside(self, z: np.ndarray) -> None:
+        """Raise :class:`PinograspError` when the palm offset of z (n,) lies outside its cube
+        (a search started there would start elsewhere, clipped to the cube)."""
+        d = np.asarray(z, float)[-6:-3]
+        reach = float(np.abs(d).max())
+        if reach > self.upper[-4]:
+            raise PinograspError(
+                f"the start's palm is {reach:.3f} m (along an axis) from where grasp-centred "
+                f"coordinates put it, outside optimizer.palm_offset_range = {self.upper[-4]:g} m; "
+                f"set it to at least {reach:.3f}, or optimizer.palm_coordinates: object"
+            )
+
+
 def search_coordinates(problem, settings) -> GraspCentredCoordinates | None:
     """The coordinates ``settings.palm_coordinates`` asks for on ``problem``: None for the
     candidate's own (``object``), else :class:`GraspCentredCoordinates` of the problem's evaluator.
