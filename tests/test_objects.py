@@ -31,7 +31,9 @@ def test_shipped_files_match_the_generators():
         data = np.load(objects_dir() / f"{name}.npz")
         v, f = make()
         assert np.array_equal(data["faces"], f)
-        assert np.array_equal(data["vertices"], v)
+        # the shipped file is the data; the generator's trigonometry may differ in the last bit
+        # from one CPU's vector math to another's (1e-16 m measured), never more
+        assert_close(data["vertices"], v, 1e-15, f"{name} vertices [m]")
 
 
 @pytest.mark.parametrize("name", ["parallelepiped", "duck"])
