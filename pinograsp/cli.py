@@ -91,6 +91,13 @@ def _paper_reading_line(r) -> str:
     )
 
 
+def _groups(grasp) -> str:
+    """The contact groups of a grasp record (:mod:`pinograsp.contact_groups`)."""
+    from .contact_groups import contact_groups, groups_label
+
+    return groups_label(contact_groups(grasp.normals, [c.finger for c in grasp.contacts]))
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from .config import load_run_config
     from .experiments import run
@@ -110,7 +117,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"{r.objective['kind']} objective, {r.method})\n"
         f"  initial Q {i.quality:.6g} (eps {i.epsilon:.4g}, n_c {i.condition_number})\n"
         f"  final   Q {f.quality:.6g} (eps {f.epsilon:.4g}, n_c {f.condition_number}, "
-        f"feasible={f.feasible})\n"
+        f"feasible={f.feasible}; contact groups {_groups(f)})\n"
         f"  {r.evaluations} evaluations (+{r.seed_evaluations} for the seed grasp) in "
         f"{r.wall_time_s:.1f} s; status {r.status}; results in {out}"
     )

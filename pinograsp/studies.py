@@ -39,6 +39,7 @@ from .config import (
     validate_run_config,
     validation_problems,
 )
+from .contact_groups import GROUP_ANGLE_DEG, contact_groups, groups_label
 from .errors import ConfigError, PinograspError
 from .files import write_text_atomic
 from .record import RunRecord, parse_run_record, read_run_record, write_run_record
@@ -58,6 +59,7 @@ RUNS_COLUMNS = [
     "holds",
     "directions_held",
     "gap_to_best",
+    "contact_groups",
 ]
 
 
@@ -262,6 +264,11 @@ def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
             final_epsilon=final.epsilon,
             final_condition_number=final.condition,
             feasible=final.feasible,
+        )
+    row["contact_groups"] = ""
+    if final is not None and final.contacts:
+        row["contact_groups"] = groups_label(
+            contact_groups(final.normals, [c.finger for c in final.contacts])
         )
     row["gap_to_best"] = ""
     if config_dict is not None and final is not None and final.feasible:
@@ -571,6 +578,7 @@ def summary_markdown(rows: list[dict]) -> str:
                 p = f"{wilcoxon(d).pvalue:.3g}"
             med = f"{np.median(d):.4g}" if len(d) else "n/a"
             out.append(f"| {hand} | {obj} | {a} | {b} | {len(d)} | {med} | {p} |")
+    out += _groups_section(rows, finished)
     failures = [r for r in rows if not finished(r)]
     if failures:
         out += ["", "Runs that did not finish:", ""]
@@ -581,6 +589,35 @@ def summary_markdown(rows: list[dict]) -> str:
                 f"({r.get('status', '?')}): {message}"
             )
     return "\n".join(out) + "\n"
+
+
+def _groups_section(rows: list[dict], finished) -> list[str]:
+    """summary.md's table of the finished feasible runs by their final grasp's contact groups:
+    per (hand, object, method, groups) the runs and their median Q, most runs first."""
+    groups: dict[tuple, list[float]] = {}
+    for r in rows:
+        label = r.get("contact_groups", "")
+        if label and finished(r) and bool(r["feasible"]):
+            key = (r["hand"], r["object"], r["method"], label)
+            groups.setdefault(key, []).append(float(r["final_quality"]))
+    if not groups:
+        return []
+    out = [
+        "",
+        "Final grasps by contact groups (fingers whose contact normals are within "
+        f"{GROUP_ANGLE_DEG:g}°",
+        "of each other press on the same side; feasible finished runs; `docs/best_known.md`):",
+        "",
+        "| hand | object | method | contact groups | runs | median Q | best Q |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    order = sorted(groups.items(), key=lambda kv: (kv[0][:3], -len(kv[1]), -max(kv[1]), kv[0][3]))
+    for (hand, obj, method, label), q in order:
+        out.append(
+            f"| {hand} | {obj} | {method} | {label} | {len(q)} | {np.median(q):.4g} "
+            f"| {max(q):.4g} |"
+        )
+    return out
 
 
 def save_study_plots(out_dir: Path, rows: list[dict]) -> None:

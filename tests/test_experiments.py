@@ -528,7 +528,13 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     )
     assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
                    "--set", "validation.enabled=false") == 0
-    assert "read literally" not in capsys.readouterr().out  # the default needs no such note
+    out = capsys.readouterr().out
+    assert "read literally" not in out  # the default needs no such note
+    from pinograsp.contact_groups import contact_groups, groups_label
+
+    final = read_run_record(tmp_path / "d" / "result.json").final
+    groups = groups_label(contact_groups(final.normals, [c.finger for c in final.contacts]))
+    assert f"; contact groups {groups})" in out  # which fingers press on which side
 
 
 def _twice(tmp_path, *assignments: str) -> list[dict]:

@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from pinograsp.cli import main
+from pinograsp.contact_groups import contact_groups, groups_label
 from pinograsp.studies import RUNS_COLUMNS
 
 STUDY = {
@@ -63,6 +64,16 @@ def test_study_writes_runs_summary_and_plots(local_study):
     assert all(r["evaluations"] == "84" for r in rows)  # equal exact budgets
     summary = (out / "summary.md").read_text()
     assert "| dlr_hit2 | parallelepiped | pso | 2 |" in summary and "Wilcoxon" in summary
+    for r in rows:  # each run's contact groups, from its final grasp's contacts
+        record = json.loads(
+            (out / "runs" / f"dlr_hit2__parallelepiped__{r['method']}__seed{r['seed']}"
+             / "result.json").read_text()
+        )
+        contacts = record["final"]["contacts"]
+        expected = contact_groups(
+            np.array([c["normal"] for c in contacts]), [c["finger"] for c in contacts]
+        )
+        assert r["contact_groups"] == groups_label(expected) != ""
     for name in ("final_quality.png", "convergence_evaluations.png", "convergence_time.png"):
         assert (out / name).is_file()
 
@@ -369,3 +380,32 @@ def test_execution_keys_do_not_make_a_stored_run_differ():
     assert config_changes(stored, {**stored, "threads": 2, "workers": 1}) == []
     changed = {**stored, "workers": 2, "optimizer": {"method": "pso"}}
     assert config_changes(stored, changed) == ["optimizer.method: 'cmaes' -> 'pso'"]
+
+
+def test_the_summary_counts_final_grasps_by_contact_groups():
+    """One row per (method, contact groups) with its runs, median and best Q, most runs first;
+    infeasible and unfinished runs left out."""
+    from pinograsp.studies import summary_markdown
+
+    rng = np.random.default_rng(1)
+    rows, q = [], {}
+    for seed in range(9):
+        label = "thumb+index / middle / ring+little" if seed % 3 == 0 else "thumb / index+middle"
+        value = (0.28 if seed % 3 == 0 else 0.17) + 0.01 * rng.normal()
+        rows.append({
+            "hand": "dlr_hit2", "object": "parallelepiped", "method": "cmaes", "seed": seed,
+            "final_quality": value, "feasible": True, "wall_time_s": 1.0,
+            "status": "completed", "holds": "", "contact_groups": label,
+        })
+        q.setdefault(label, []).append(value)
+    rows.append({**rows[0], "seed": 20, "feasible": False, "final_quality": -3.0})
+    rows.append({**rows[0], "seed": 21, "status": "interrupted", "final_quality": 0.5})
+    table = _table_rows(summary_markdown(rows), "| hand | object | method | contact groups")
+    assert [row[3] for row in table] == ["thumb / index+middle", "thumb+index / middle / ring+little"]
+    for row in table:
+        values = q[row[3]]
+        assert int(row[4]) == len(values)
+        assert float(row[5]) == pytest.approx(np.median(values), rel=1e-3)
+        assert float(row[6]) == pytest.approx(max(values), rel=1e-3)
+    without = [{**r, "contact_groups": ""} for r in rows]
+    assert "contact groups" not in summary_markdown(without)
