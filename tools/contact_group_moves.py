@@ -25,14 +25,34 @@ from pathlib import Path
 import numpy as np
 
 
-def moved_grasp(evaluator, x: np.ndarray, finger: int, onto: int) -> np.ndarray:
-    """x (n,) with ``finger``'s contact moved onto the side of ``onto``'s contact."""
+def moved_grasp(
+    evaluator, x: np.ndarray, finger: int, onto: int, placement: str = "halfway"
+) -> np.ndarray:
+    """x (n,) with ``finger``'s contact moved onto the side of ``onto``'s contact: ``halfway``
+    from ``onto``'s contact towards the finger's (in ``onto``'s tangent plane), or ``nearest``:
+    the point of ``onto``'s side (faces within the groups' angle of its normal) nearest the
+    finger's contact, moved 10 mm further onto that side."""
+    import trimesh
+
+    from pinograsp.contact_groups import GROUP_ANGLE_DEG
+
     result = evaluator.evaluate(x)
     p = np.array([c.point for c in result.contacts])
     n = np.array([c.normal for c in result.contacts])
-    d = p[finger] - p[onto]
-    d -= (d @ n[onto]) * n[onto]  # in the tangent plane of onto's contact
-    surface, _ = evaluator.object.closest_points((p[onto] + 0.5 * d + 0.002 * n[onto])[None])
+    obj = evaluator.object
+    if placement == "halfway":
+        d = p[finger] - p[onto]
+        d -= (d @ n[onto]) * n[onto]  # in the tangent plane of onto's contact
+        target = p[onto] + 0.5 * d
+    else:
+        side = np.flatnonzero(obj.face_normals @ n[onto] > np.cos(np.radians(GROUP_ANGLE_DEG)))
+        triangles = obj.vertices[obj.faces[side]]
+        near = trimesh.triangles.closest_point(triangles, np.repeat(p[finger][None], len(side), 0))
+        nearest = near[np.argmin(np.linalg.norm(near - p[finger], axis=1))]
+        d = p[onto] - nearest
+        d -= (d @ n[onto]) * n[onto]
+        target = nearest + min(0.01, float(np.linalg.norm(d))) * d / max(np.linalg.norm(d), 1e-12)
+    surface, _ = obj.closest_points((target + 0.002 * n[onto])[None])
     coords = evaluator.chart.inverse(surface.points, surface.faces)
     moved = np.array(x, float)
     moved[finger * evaluator.dim : (finger + 1) * evaluator.dim] = coords[0]
@@ -47,7 +67,8 @@ def _groups(result) -> str:
 
 
 def move_and_search(
-    run_dir: str, finger: str, onto: str, evaluations: int, repeat: int = 0
+    run_dir: str, finger: str, onto: str, evaluations: int, repeat: int = 0,
+    placement: str = "halfway",
 ) -> dict | None:
     """One run's row of the table, or None when the two fingers already share a group."""
     from pinograsp.config import read_yaml, validate_run_config
@@ -66,7 +87,7 @@ def move_and_search(
     normals = np.array([c.normal for c in before.contacts])
     if any(finger in g and onto in g for g in contact_groups(normals, names)):
         return None
-    start = moved_grasp(ev, x, names.index(finger), names.index(onto))
+    start = moved_grasp(ev, x, names.index(finger), names.index(onto), placement)
     best = {"q": -np.inf, "x": None}
 
     def objective(X: np.ndarray) -> np.ndarray:
@@ -104,6 +125,7 @@ def main() -> None:
     parser.add_argument("--evaluations", type=int, default=5000)
     parser.add_argument("--seeds", type=int, nargs="*")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--placement", choices=["halfway", "nearest"], default="halfway")
     parser.add_argument("--repeats", type=int, default=1, help="searches per run (generators "
                         "seeded by [seed, repeat])")
     args = parser.parse_args()
@@ -122,6 +144,7 @@ def main() -> None:
         rows = list(pool.map(
             move_and_search, [r for r, _ in runs], [args.finger] * len(runs),
             [args.onto] * len(runs), [args.evaluations] * len(runs), [k for _, k in runs],
+            [args.placement] * len(runs),
         ))
     print(f"| seed | repeat | Q | contact groups | Q after moving {args.finger} onto {args.onto} and "
           f"{args.evaluations} evaluations | contact groups after |")
