@@ -93,9 +93,9 @@ def _paper_reading_line(r) -> str:
 
 def _groups(grasp) -> str:
     """The contact groups of a grasp record (:mod:`pinograsp.contact_groups`)."""
-    from .contact_groups import contact_groups, groups_label
+    from .contact_groups import groups_label
 
-    return groups_label(contact_groups(grasp.normals, [c.finger for c in grasp.contacts]))
+    return groups_label(grasp.contact_groups)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

@@ -83,6 +83,13 @@ class GraspRecord(_Record):
         return np.array([c.normal for c in self.contacts], dtype=float).reshape(-1, 3)
 
     @property
+    def contact_groups(self) -> list[list[str]]:
+        """The fingers grouped by the side they press on (:mod:`pinograsp.contact_groups`)."""
+        from .contact_groups import contact_groups
+
+        return contact_groups(self.normals, [c.finger for c in self.contacts])
+
+    @property
     def condition(self) -> float:
         """n_c (inf where the record says null)."""
         return math.inf if self.condition_number is None else float(self.condition_number)

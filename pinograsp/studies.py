@@ -39,7 +39,7 @@ from .config import (
     validate_run_config,
     validation_problems,
 )
-from .contact_groups import GROUP_ANGLE_DEG, contact_groups, groups_label
+from .contact_groups import GROUP_ANGLE_DEG, groups_label
 from .errors import ConfigError, PinograspError
 from .files import write_text_atomic
 from .record import RunRecord, parse_run_record, read_run_record, write_run_record
@@ -267,9 +267,7 @@ def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
         )
     row["contact_groups"] = ""
     if final is not None and final.contacts:
-        row["contact_groups"] = groups_label(
-            contact_groups(final.normals, [c.finger for c in final.contacts])
-        )
+        row["contact_groups"] = groups_label(final.contact_groups)
     row["gap_to_best"] = ""
     if config_dict is not None and final is not None and final.feasible:
         from .best_known import gap_to_best

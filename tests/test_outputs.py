@@ -8,6 +8,7 @@ import pytest
 import trimesh
 
 from pinograsp.config import validate_run_config
+from pinograsp.contact_groups import contact_groups
 from pinograsp.errors import ConfigError, UnknownNameError
 from pinograsp.experiments import grasp_record, write_outputs
 from pinograsp.outputs import WRITERS, get_writer
@@ -64,6 +65,9 @@ def test_grasps_json_reproduces_the_grasp(finished_run):
     points = np.array([c["point"] for c in g["contacts"]])
     normals = np.array([c["normal"] for c in g["contacts"]])
     np.testing.assert_allclose(tips, points + hand.fingertip_radius * normals, atol=1e-6)
+    # which fingers press on the same side, every finger in exactly one group
+    assert g["contact_groups"] == contact_groups(normals, [c["finger"] for c in g["contacts"]])
+    assert sorted(sum(g["contact_groups"], [])) == sorted(c["finger"] for c in g["contacts"])
 
 
 def test_posed_meshes_open_with_the_fingertips_in_place(finished_run):

@@ -40,6 +40,7 @@ def grasp_entry(hand, label: str, grasp: GraspRecord) -> dict:
             "matrix": matrix.tolist(),
         },
         "contacts": [c.model_dump() for c in grasp.contacts],
+        "contact_groups": grasp.contact_groups,
     }
     if grasp.plan is not None:
         entry["plan"] = {
