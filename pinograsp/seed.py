@@ -81,7 +81,7 @@ def surface_samples(evaluator: GraspEvaluator, rng: np.random.Generator, n: int)
     return coords
 
 
-def _polish(
+def polish_towards_feasible(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
     x: np.ndarray,
@@ -89,7 +89,17 @@ def _polish(
     rounds: int,
     population: int,
 ) -> tuple[np.ndarray, float, int, bool]:
-    """A (1 + lambda) local search with shrinking Gaussian steps; stops at the first feasible."""
+    """A (1 + lambda) local search with shrinking Gaussian steps; stops at the first feasible.
+
+    Args:
+        evaluator: scores the candidates (infeasible ones by their graded violation).
+        rng: the random generator of the steps.
+        x: (n,) the start, ``quality`` its score.
+        rounds: at most this many rounds of ``population`` candidates (each counted).
+
+    Returns:
+        (the best candidate, its score, the evaluations spent, whether it is feasible).
+    """
     span = evaluator.upper - evaluator.lower
     sigma = 0.03 * span
     sigma[-6:-3] = 0.005  # palm position [m]
@@ -197,7 +207,7 @@ def find_seed_grasp(
         # see evaluation) is close: polish it now rather than at the next polish_every
         almost = full.quality[0] > evaluator.floor - 1.0
         if (almost or pose % polish_every == 0) and recent is not None:
-            x, quality, used, feasible = _polish(
+            x, quality, used, feasible = polish_towards_feasible(
                 evaluator,
                 rng,
                 recent[1],
@@ -434,7 +444,7 @@ def approach_seed_grasp(
                 recent = (quality, x)
             almost = quality > evaluator.floor - 1.0
             if (almost or pose % polish_every == 0) and recent is not None:
-                xp, qp, used, feasible = _polish(
+                xp, qp, used, feasible = polish_towards_feasible(
                     evaluator, rng, recent[1], recent[0], polish_rounds, polish_population
                 )
                 evaluations += used

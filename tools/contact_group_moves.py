@@ -75,7 +75,7 @@ def move_and_search(
     from pinograsp.contact_groups import contact_groups
     from pinograsp.methods.cmaes import CmaesSearch
     from pinograsp.methods.problem import BoxProblem
-    from pinograsp.seed import _polish
+    from pinograsp.seed import polish_towards_feasible
     from pinograsp.setup import build_setup
 
     record = json.loads((Path(run_dir) / "result.json").read_text())
@@ -101,7 +101,7 @@ def move_and_search(
     rng = np.random.default_rng([config.seed, repeat])
     # the moved finger usually cuts into the object: the seed search's local search on the graded
     # score (its evaluations in the budget) first walks the grasp back to a feasible one
-    start, _, used, _ = _polish(ev, rng, start, ev.evaluate(start).quality, 24, 16)
+    start, _, used, _ = polish_towards_feasible(ev, rng, start, ev.evaluate(start).quality, 24, 16)
     problem = BoxProblem(ev.lower, ev.upper, objective, budget=evaluations, evaluator=ev)
     CmaesSearch(problem, config.optimizer, rng, evaluations - used, "cmaes", start=start).advance(
         evaluations - used
