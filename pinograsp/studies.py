@@ -267,7 +267,10 @@ def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
         )
     row["contact_groups"] = ""
     if final is not None and final.contacts:
-        row["contact_groups"] = groups_label(final.contact_groups)
+        try:
+            row["contact_groups"] = groups_label(final.contact_groups)
+        except ValueError:  # a record with a zero or non-finite normal: no groups, the row stays
+            pass
     row["gap_to_best"] = ""
     if config_dict is not None and final is not None and final.feasible:
         from .best_known import gap_to_best

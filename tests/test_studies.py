@@ -409,3 +409,18 @@ def test_the_summary_counts_final_grasps_by_contact_groups():
         assert float(row[6]) == pytest.approx(max(values), rel=1e-3)
     without = [{**r, "contact_groups": ""} for r in rows]
     assert "contact groups" not in summary_markdown(without)
+
+
+def test_a_record_with_a_zero_normal_keeps_its_row_without_groups(local_study):
+    """An edited or damaged result.json whose contact normal is zero: runs.csv still gets the
+    row (blank contact_groups), the study does not stop."""
+    from pinograsp.record import parse_run_record
+    from pinograsp.studies import _row
+
+    _, out = local_study
+    path = sorted((out / "runs").iterdir())[0] / "result.json"
+    data = json.loads(path.read_text())
+    assert _row(parse_run_record(data))["contact_groups"] != ""
+    data["final"]["contacts"][0]["normal"] = [0.0, 0.0, 0.0]
+    row = _row(parse_run_record(data))
+    assert row["contact_groups"] == "" and row["final_quality"] == data["final"]["quality"]
