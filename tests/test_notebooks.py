@@ -29,5 +29,9 @@ def test_notebook_runs(name):
     text = "".join(
         o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
     )
-    expected = {"01_explore.ipynb": "feasible: True", "02_pso_vs_hybrid.ipynb": "6 runs"}
-    assert expected[name] in text
+    expected = {
+        "01_explore.ipynb": ("feasible: True", "contact groups: thumb"),
+        "02_pso_vs_hybrid.ipynb": ("6 runs", "Final grasps by contact groups"),
+    }
+    for line in expected[name]:
+        assert line in text
