@@ -129,6 +129,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1, help="searches per run (generators "
                         "seeded by [seed, repeat])")
     args = parser.parse_args()
+    if not (args.study / "runs").is_dir():
+        parser.error(f"{args.study} is not a study directory (no runs/ in it)")
     runs = []
     for run_dir in sorted((args.study / "runs").iterdir()):
         path = run_dir / "result.json"
@@ -140,6 +142,8 @@ def main() -> None:
         if args.seeds and record["seed"] not in args.seeds:
             continue
         runs += [(str(run_dir), k) for k in range(args.repeats)]
+    if not runs:
+        parser.error(f"no completed cmaes run of {args.study} matches")
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(
             move_and_search, [r for r, _ in runs], [args.finger] * len(runs),
