@@ -82,6 +82,9 @@ def move_and_search(
     config = validate_run_config(read_yaml(Path(run_dir) / "config.yaml"))
     ev = build_setup(config).evaluator
     names = [f.name for f in ev.hand.fingers]
+    for name in (finger, onto):
+        if name not in names:
+            raise SystemExit(f"{ev.hand.name} has no finger {name!r}; its fingers: {', '.join(names)}")
     x = np.array(record["final"]["x"], float)
     before = ev.evaluate(x)
     normals = np.array([c.normal for c in before.contacts])
