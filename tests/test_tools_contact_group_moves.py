@@ -35,7 +35,7 @@ def test_the_ring_finger_moved_onto_the_thumbs_face(box_reference, placement):
     normals = np.array([c.normal for c in before.contacts])
     assert contact_groups(normals, names) == [["thumb", "index", "middle"], ["ring", "little"]]
     ring, thumb = names.index("ring"), names.index("thumb")
-    moved = moved_grasp(ev, x, ring, thumb, placement)
+    moved = moved_grasp(ev, before, ring, thumb, placement)
     after = ev.evaluate(moved)
     contact = after.contacts[ring]
     # on the thumb's face (a box face: the same normal), on the surface, where the placement says

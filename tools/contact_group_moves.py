@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 
 
-def moved_grasp(
-    evaluator, x: np.ndarray, finger: int, onto: int, placement: str = "halfway"
-) -> np.ndarray:
-    """x (n,) with ``finger``'s contact moved onto the side of ``onto``'s contact: ``halfway``
+def moved_grasp(evaluator, grasp, finger: int, onto: int, placement: str = "halfway") -> np.ndarray:
+    """The candidate (n,) of an evaluated ``grasp`` (an
+    :class:`~pinograsp.evaluation.EvaluationResult` with its ``x``) with ``finger``'s contact
+    moved onto the side of ``onto``'s contact: ``halfway``
     from ``onto``'s contact towards the finger's (in ``onto``'s tangent plane), or ``nearest``:
     the point of ``onto``'s side (faces within the groups' angle of its normal) nearest the
     finger's contact, moved 10 mm further onto that side."""
@@ -36,9 +36,7 @@ def moved_grasp(
 
     from pinograsp.contact_groups import GROUP_ANGLE_DEG
 
-    result = evaluator.evaluate(x)
-    p = np.array([c.point for c in result.contacts])
-    n = np.array([c.normal for c in result.contacts])
+    p, n = grasp.contact_points, grasp.contact_normals
     obj = evaluator.object
     if placement == "halfway":
         d = p[finger] - p[onto]
@@ -54,16 +52,16 @@ def moved_grasp(
         target = nearest + min(0.01, float(np.linalg.norm(d))) * d / max(np.linalg.norm(d), 1e-12)
     surface, _ = obj.closest_points((target + 0.002 * n[onto])[None])
     coords = evaluator.chart.inverse(surface.points, surface.faces)
-    moved = np.array(x, float)
+    moved = np.array(grasp.x, float)
     moved[finger * evaluator.dim : (finger + 1) * evaluator.dim] = coords[0]
     return moved
 
 
-def _groups(result) -> str:
-    from pinograsp.contact_groups import contact_groups, groups_label
+def _groups(result) -> list[list[str]]:
+    """The contact groups of an evaluated grasp."""
+    from pinograsp.contact_groups import contact_groups
 
-    normals = np.array([c.normal for c in result.contacts])
-    return groups_label(contact_groups(normals, [c.finger for c in result.contacts]))
+    return contact_groups(result.contact_normals, [c.finger for c in result.contacts])
 
 
 def move_and_search(
@@ -72,7 +70,7 @@ def move_and_search(
 ) -> dict | None:
     """One run's row of the table, or None when the two fingers already share a group."""
     from pinograsp.config import read_yaml, validate_run_config
-    from pinograsp.contact_groups import contact_groups
+    from pinograsp.contact_groups import groups_label
     from pinograsp.methods.cmaes import CmaesSearch
     from pinograsp.methods.problem import BoxProblem
     from pinograsp.seed import polish_towards_feasible
@@ -87,10 +85,10 @@ def move_and_search(
             raise SystemExit(f"{ev.hand.name} has no finger {name!r}; its fingers: {', '.join(names)}")
     x = np.array(record["final"]["x"], float)
     before = ev.evaluate(x)
-    normals = np.array([c.normal for c in before.contacts])
-    if any(finger in g and onto in g for g in contact_groups(normals, names)):
+    groups_before = _groups(before)
+    if any(finger in g and onto in g for g in groups_before):
         return None
-    start = moved_grasp(ev, x, names.index(finger), names.index(onto), placement)
+    start = moved_grasp(ev, before, names.index(finger), names.index(onto), placement)
     best = {"q": -np.inf, "x": None}
 
     def objective(X: np.ndarray) -> np.ndarray:
@@ -114,9 +112,9 @@ def move_and_search(
         "seed": config.seed,
         "repeat": repeat,
         "q_before": before.quality,
-        "groups_before": _groups(before),
+        "groups_before": groups_label(groups_before),
         "q_after": after.quality if after is not None else None,
-        "groups_after": _groups(after) if after is not None else "-",
+        "groups_after": groups_label(_groups(after)) if after is not None else "-",
     }
 
 

@@ -76,7 +76,6 @@ class GraspCentredCoordinates:
         Z[:, -6:-3] = X[:, -6:-3] - self._centre(X)
         return Z
 
-
     def require_inside(self, z: np.ndarray) -> None:
         """Raise :class:`PinograspError` when the palm offset of z (n,) lies outside its cube
         (a search started there would start elsewhere, clipped to the cube)."""
