@@ -250,13 +250,33 @@ class ValidationConfig(ConfigSection):
 class SeedGraspConfig(ConfigSection):
     """The seed grasp's search (``pinograsp.seed``)."""
 
-    method: Literal["approach", "random"] = Field(
+    method: Literal["approach", "random", "given"] = Field(
         SEED_DEFAULTS["method"], description="approach: palm along a surface normal, fingers "
-        "closed until they touch; random: the paper's trial and error"
+        "closed until they touch; random: the paper's trial and error; given: the grasp in "
+        "seed_grasp.start (pinograsp.start_grasp)"
     )
     max_poses: int = Field(SEED_DEFAULTS["max_poses"], ge=1)
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
+    start: str | None = Field(
+        None, description="given: a run's result.json or a best-known reference file (relative "
+        "paths: to the current directory, then to the configuration's)"
+    )
+    start_grasp: str | None = Field(
+        None, description="given: which of the file's grasps: final (default) or initial of a "
+        "result.json, feasible (default) or holds of a best-known reference"
+    )
+
+    @model_validator(mode="after")
+    def _start_given(self) -> SeedGraspConfig:
+        if self.method == "given" and self.start is None:
+            raise ValueError("seed_grasp.method given needs seed_grasp.start (a file)")
+        if self.method != "given" and (self.start is not None or self.start_grasp is not None):
+            raise ValueError(
+                f"seed_grasp.start and start_grasp are read only by method given, not "
+                f"{self.method}"
+            )
+        return self
 
 
 class OptimizerConfig(ConfigSection):

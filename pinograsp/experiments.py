@@ -27,7 +27,7 @@ from .files import write_json_atomic, write_text_atomic
 from .methods import BoxProblem, run_method
 from .optimizers import OptimizationResult
 from .record import RunRecord, RunRecordError, parse_run_record, read_run_record, write_run_record
-from .seed import NoFeasibleGraspError, find_seed_grasp
+from .seed import NoFeasibleGraspError, SeedResult, find_seed_grasp
 from .setup import RunSetup, build_setup
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
@@ -162,10 +162,11 @@ def run(
     start = time.perf_counter()
     helpers = _start_helpers(config, base_dir)  # they set up while this process does
     setup = build_setup(config, base_dir)
+    given = _given_start(config, setup, base_dir)  # a bad start file is refused before any write
     ev = setup.evaluator
     ev.attach_helpers(helpers)
     try:
-        return _run_stages(config, setup, out_dir, overwrite, start)
+        return _run_stages(config, setup, out_dir, overwrite, start, given)
     finally:
         ev.detach_helpers()
 
@@ -180,8 +181,24 @@ def _start_helpers(config: RunConfig, base_dir: Path | None) -> list:
     return helpers_for(workers, config.model_dump(), str(base_dir or Path.cwd()))
 
 
+def _given_start(config: RunConfig, setup, base_dir: Path | None) -> np.ndarray | None:
+    """``seed_grasp.method: given``: the start's candidate vector, checked; else None."""
+    if config.seed_grasp.method != "given":
+        return None
+    from .setup import resolve_path
+    from .start_grasp import start_vector
+
+    path = resolve_path(base_dir or Path.cwd(), config.seed_grasp.start)
+    return start_vector(setup, path, config.seed_grasp.start_grasp)
+
+
 def _run_stages(
-    config: RunConfig, setup, out_dir: Path, overwrite: bool, start: float
+    config: RunConfig,
+    setup,
+    out_dir: Path,
+    overwrite: bool,
+    start: float,
+    given: np.ndarray | None = None,
 ) -> RunOutcome:
     """The stages of :func:`run` after the setup (seed grasp, search, final grasp, outputs)."""
     ev = setup.evaluator
@@ -219,14 +236,17 @@ def _run_stages(
             out_dir / "config.yaml", yaml.safe_dump(config.model_dump(), sort_keys=False)
         )
         try:
-            seed = find_seed_grasp(
-                ev,
-                rng,
-                max_poses=config.seed_grasp.max_poses,
-                method=config.seed_grasp.method,
-                samples_per_pose=config.seed_grasp.samples_per_pose,
-                combinations_per_pose=config.seed_grasp.combinations_per_pose,
-            )
+            if given is not None:
+                seed = SeedResult(given, ev.evaluate(given), 1, 0)
+            else:
+                seed = find_seed_grasp(
+                    ev,
+                    rng,
+                    max_poses=config.seed_grasp.max_poses,
+                    method=config.seed_grasp.method,
+                    samples_per_pose=config.seed_grasp.samples_per_pose,
+                    combinations_per_pose=config.seed_grasp.combinations_per_pose,
+                )
         except KeyboardInterrupt:
             record = {
                 **base_record,

@@ -25,7 +25,7 @@ class RunSetup:
     evaluator: GraspEvaluator
 
 
-def _resolve(base_dir: Path, path: str) -> Path:
+def resolve_path(base_dir: Path, path: str) -> Path:
     """A relative path is tried against the current directory (where ``--set`` values come
     from), then against the configuration file's directory."""
     p = Path(path).expanduser()
@@ -44,11 +44,11 @@ def load_hand_and_object(
         hand = load_hand(h.name)
     else:
         hand = load_hand(
-            urdf=_resolve(base_dir, h.urdf) if h.urdf else None,
-            metadata=_resolve(base_dir, h.metadata),
+            urdf=resolve_path(base_dir, h.urdf) if h.urdf else None,
+            metadata=resolve_path(base_dir, h.metadata),
         )
     o = config.object
-    obj = load_object(o.name if o.name is not None else _resolve(base_dir, o.path), scale=o.scale)
+    obj = load_object(o.name if o.name is not None else resolve_path(base_dir, o.path), scale=o.scale)
     return hand, obj
 
 
