@@ -115,8 +115,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(
         f"{config.name}: {r.hand} on {r.object.name} ({r.chart} chart, "
         f"{r.objective['kind']} objective, {r.method})\n"
-        f"  initial Q {i.quality:.6g} (eps {i.epsilon:.4g}, n_c {i.condition_number})\n"
-        f"  final   Q {f.quality:.6g} (eps {f.epsilon:.4g}, n_c {f.condition_number}, "
+        f"  initial Q {i.quality:.6g} (eps {i.epsilon:.4g}, n_c {i.condition:.4g})\n"
+        f"  final   Q {f.quality:.6g} (eps {f.epsilon:.4g}, n_c {f.condition:.4g}, "
         f"feasible={f.feasible}; contact groups {_groups(f)})\n"
         f"  {r.evaluations} evaluations (+{r.seed_evaluations} for the seed grasp) in "
         f"{r.wall_time_s:.1f} s; status {r.status}; results in {out}"

@@ -535,6 +535,7 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     final = read_run_record(tmp_path / "d" / "result.json").final
     groups = groups_label(contact_groups(final.normals, [c.finger for c in final.contacts]))
     assert f"; contact groups {groups})" in out  # which fingers press on which side
+    assert f"n_c {final.condition:.4g}, feasible=True" in out  # four digits, as eps
 
 
 def _twice(tmp_path, *assignments: str) -> list[dict]:
