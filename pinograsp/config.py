@@ -262,9 +262,10 @@ class SeedGraspConfig(ConfigSection):
         None, description="given: a run's result.json or a best-known reference file (relative "
         "paths: to the current directory, then to the configuration's)"
     )
-    start_grasp: str | None = Field(
-        None, description="given: which of the file's grasps: final (default) or initial of a "
-        "result.json, feasible (default) or holds of a best-known reference"
+    start_grasp: str | int | None = Field(
+        None, description="given: which of the file's grasps: final (default), initial or a "
+        "rank 1, 2, ... of its distinct grasps (output.grasps) of a result.json, feasible "
+        "(default) or holds of a best-known reference"
     )
 
     @model_validator(mode="after")

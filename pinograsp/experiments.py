@@ -315,7 +315,7 @@ def _run_stages(
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
                 if config.output.grasps > 1:
-                    ranked = ranked_grasps(setup, result, archive, config.output.grasps)
+                    ranked = ranked_grasps(setup, result, archive, config.output.grasps, final)
         except KeyboardInterrupt:  # during the final evaluation, plan or simulation
             status, stage = "interrupted", "validation"
         record = {
@@ -382,10 +382,11 @@ def _seed_only(seed, start: float) -> OptimizationResult:
 
 
 def _distinct_candidates(
-    ev: GraspEvaluator, result: OptimizationResult, archive: DistinctArchive | None, k: int
+    ev: GraspEvaluator, best: np.ndarray, archive: DistinctArchive | None, k: int
 ) -> list:
-    """The run's best grasp, then the archive's best distinct feasible ones: k at most."""
-    chosen = [result.x]
+    """The run's best grasp ``best`` (its final: the seed grasp where the search found nothing
+    better), then the archive's best distinct feasible ones: k at most."""
+    chosen = [best]
     for x, _ in archive.best() if archive is not None else []:
         if len(chosen) >= k:
             break
@@ -418,8 +419,9 @@ def validate_final(
     validator = make_validator(config, setup.hand, setup.object)
     tried = []
     chosen = None
-    for x in _distinct_candidates(setup.evaluator, result, archive, config.validation.candidates):
-        candidate = setup.evaluator.evaluate(x) if x is not result.x else final
+    best = final.x if final.x is not None else result.x
+    for x in _distinct_candidates(setup.evaluator, best, archive, config.validation.candidates):
+        candidate = setup.evaluator.evaluate(x) if x is not best else final
         if not candidate.feasible and tried:
             continue
         # the grasp as result.json will hold it (joint positions by name, the palm as a
@@ -444,11 +446,15 @@ def validate_final(
 
 
 def ranked_grasps(
-    setup: RunSetup, result: OptimizationResult, archive: DistinctArchive, k: int
+    setup: RunSetup,
+    result: OptimizationResult,
+    archive: DistinctArchive,
+    k: int,
+    final: EvaluationResult | None = None,
 ) -> list[dict]:
-    """The run's ``k`` best distinct feasible grasps (the best, then the archive's), ranked by
-    quality, each evaluated exactly, planned and (when validation is enabled) simulated: the
-    ``grasps`` entry of result.json (``output.grasps``)."""
+    """The run's ``k`` best distinct feasible grasps (its final grasp, else the search's best,
+    then the archive's), ranked by quality, each evaluated exactly, planned and (when validation
+    is enabled) simulated: the ``grasps`` entry of result.json (``output.grasps``)."""
     from .validation import grasp_from_record, make_validator, plan_record
 
     config, hand = setup.config, setup.hand
@@ -460,7 +466,8 @@ def ranked_grasps(
         validator = None
         planner = setup.evaluator.planner or planner_from_config(config, hand, setup.object)
     out = []
-    for x in _distinct_candidates(setup.evaluator, result, archive, k):
+    best = final.x if final is not None and final.x is not None else result.x
+    for x in _distinct_candidates(setup.evaluator, best, archive, k):
         grasp = setup.evaluator.evaluate(x)
         if not grasp.feasible:
             continue

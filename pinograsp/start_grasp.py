@@ -1,7 +1,7 @@
 """A seed grasp read from a file: ``seed_grasp: {method: given, start: <path>}``.
 
 The search starts from a grasp found before instead of searching for a seed: the final (or the
-initial) grasp of a run's ``result.json``, or the best feasible grasp (or the best that held) of a
+initial, or the k-th of its distinct grasps, ``output.grasps``) grasp of a run's ``result.json``, or the best feasible grasp (or the best that held) of a
 best-known reference in ``pinograsp/data/best_known/``. The grasp's candidate vector ``x`` is used
 as it is, so it must mean the same grasp here, which is checked:
 
@@ -39,8 +39,9 @@ def read_start(path: Path, grasp: str | None = None) -> tuple[str, dict, dict]:
 
     Args:
         path: a run's ``result.json`` or a best-known reference file.
-        grasp: ``final`` / ``initial`` (result) or ``feasible`` / ``holds`` (best known); None:
-            the first of these.
+        grasp: ``final`` / ``initial`` or a rank ``1``, ``2``, ... of the run's distinct grasps
+            (result, ``output.grasps``), ``feasible`` / ``holds`` (best known); None: ``final``
+            / ``feasible``.
 
     Raises:
         MissingFileError: no such file.
@@ -63,9 +64,12 @@ def read_start(path: Path, grasp: str | None = None) -> tuple[str, dict, dict]:
             f"seed_grasp.start {path} is neither a run's result.json nor a best-known reference"
         )
     names = GRASPS[kind]
-    grasp = grasp or names[0]
+    grasp = names[0] if grasp is None else grasp
+    if kind == "result" and str(grasp).isdigit():
+        return kind, _ranked(data, int(grasp), path), data
     if grasp not in names:
-        raise UnknownNameError(f"grasp of a {kind.replace('_', '-')} file", grasp, names)
+        extra = ["1, 2, ... (the ranked grasps)"] if kind == "result" else []
+        raise UnknownNameError(f"grasp of a {kind.replace('_', '-')} file", grasp, [*names, *extra])
     entry = data.get(grasp)
     if not isinstance(entry, dict) or "x" not in entry:
         raise InvalidInputError(
@@ -73,6 +77,20 @@ def read_start(path: Path, grasp: str | None = None) -> tuple[str, dict, dict]:
             f"(a run that failed before its search, or a record older than schema 2)"
         )
     return kind, entry, data
+
+
+def _ranked(data: dict, rank: int, path: Path) -> dict:
+    """The ``rank``-th (1: the best) of a result.json's distinct grasps (``output.grasps``)."""
+    ranked = data.get("grasps") or []
+    if not 1 <= rank <= len(ranked):
+        raise InvalidInputError(
+            f"seed_grasp.start {path} has {len(ranked)} ranked grasps (output.grasps), no grasp "
+            f"{rank}" + ("; use final or initial" if not ranked else f"; ranks 1 to {len(ranked)}")
+        )
+    entry = ranked[rank - 1]
+    if "x" not in entry:
+        raise InvalidInputError(f"seed_grasp.start {path}: its grasp {rank} has no x")
+    return entry
 
 
 def start_vector(setup, path: Path, grasp: str | None = None) -> np.ndarray:

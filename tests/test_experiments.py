@@ -582,3 +582,15 @@ def test_cmaes_race_splits_the_budget_and_gives_the_rest_to_the_leader(tmp_path)
     assert r["final"]["quality"] >= r["initial"]["quality"]
     assert results[1]["final"]["x"] == r["final"]["x"]
     assert results[1]["optimizer_info"] == info
+
+
+def test_the_ranked_grasps_hold_the_final_grasp_when_the_search_found_nothing_better(tmp_path):
+    """Seed 3 of the default: no candidate of the first 84 evaluations is feasible, so the final
+    grasp is the seed grasp; the run's ranked grasps (output.grasps) still start with it."""
+    out = tmp_path / "r"
+    assert run_set(CONFIGS / "default.yaml", out, "seed=3", "optimizer.max_evaluations=84",
+                   "output.grasps=3", "output.figures=false", "validation.enabled=false") == 0
+    r = json.loads((out / "result.json").read_text())
+    assert r["final"]["x"] == r["initial"]["x"]  # the search did not beat the seed
+    assert [g["x"] for g in r["grasps"]][:1] == [r["final"]["x"]]
+

@@ -29,7 +29,7 @@ def run_set(out: Path, *assignments: str) -> int:
 def first_run(tmp_path_factory) -> Path:
     """A short default run on the box (its result.json is the start of the tests below)."""
     out = tmp_path_factory.mktemp("first")
-    assert run_set(out, "seed=3") == 0
+    assert run_set(out, "seed=0", "output.grasps=3", "optimizer.max_evaluations=210") == 0
     return out
 
 
@@ -73,6 +73,30 @@ def test_the_initial_grasp_can_be_chosen(first_run, box_setup):
     path = first_run / "result.json"
     assert start_vector(box_setup, path, "initial").tolist() == record["initial"]["x"]
     assert start_vector(box_setup, path).tolist() == record["final"]["x"]
+
+
+def test_a_ranked_grasp_can_be_chosen(first_run, box_setup, tmp_path):
+    """``start_grasp: 2`` is the second of the run's distinct grasps; a rank it does not have is
+    refused with the ranks it has, and rank 0 is no rank."""
+    record = _result(first_run)
+    ranked = record["grasps"]
+    assert len(ranked) >= 2
+    path = first_run / "result.json"
+    assert start_vector(box_setup, path, 2).tolist() == ranked[1]["x"]
+    assert start_vector(box_setup, path, "1").tolist() == ranked[0]["x"]
+    with pytest.raises(InvalidInputError, match=f"ranks 1 to {len(ranked)}"):
+        start_vector(box_setup, path, len(ranked) + 1)
+    with pytest.raises(InvalidInputError, match="no grasp 0"):
+        start_vector(box_setup, path, 0)
+    del record["grasps"]
+    single = tmp_path / "single.json"
+    single.write_text(json.dumps(record))
+    with pytest.raises(InvalidInputError, match="0 ranked grasps.*use final or initial"):
+        start_vector(box_setup, single, 1)
+    config = validate_run_config(
+        {"seed_grasp": {"method": "given", "start": str(path), "start_grasp": 2}}
+    )
+    assert config.seed_grasp.start_grasp == 2
 
 
 def test_a_best_known_reference_is_a_start(box_setup):
@@ -142,7 +166,7 @@ def test_files_that_hold_no_start_are_refused(tmp_path, first_run):
     other.write_text(json.dumps({"grasps": []}))
     with pytest.raises(InvalidInputError, match="neither"):
         read_start(other)
-    with pytest.raises(UnknownNameError, match="available: final, initial"):
+    with pytest.raises(UnknownNameError, match="available: 1, 2, ... .*final, initial"):
         read_start(first_run / "result.json", "feasible")
     record = _result(first_run)
     del record["final"]["x"]
