@@ -121,6 +121,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"  {r.evaluations} evaluations (+{r.seed_evaluations} for the seed grasp) in "
         f"{r.wall_time_s:.1f} s; status {r.status}; results in {out}"
     )
+    if f is not None and f.feasible:
+        line = _best_known_line(config, f.quality)
+        if line:
+            print(line)
     if r.objective["kind"] in _OBJECTIVE_NOTES:
         print(_OBJECTIVE_NOTES[r.objective["kind"]])
     if r.objective["kind"] == "paper" and f is not None and f.feasible and i.feasible:
@@ -148,6 +152,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         return 130
     return 0
+
+
+def _best_known_line(config, quality: float) -> str | None:
+    """How the final Q compares with the best grasp known for the run's hand, object and scoring
+    (``docs/best_known.md``); None where no reference has the run's scoring."""
+    from .best_known import load_best_known, scoring
+
+    if config.hand.name is None or config.object.name is None:
+        return None
+    reference = load_best_known(config.hand.name, config.object.name)
+    if reference is None or reference.scoring != scoring(config.model_dump()):
+        return None
+    best = reference.feasible["quality"]
+    return (
+        f"  best known for this hand, object and scoring: Q {best:.4g}; this grasp reaches "
+        f"{100 * quality / best:.0f} % of it (docs/best_known.md)"
+    )
 
 
 def _cmd_show(args: argparse.Namespace) -> int:

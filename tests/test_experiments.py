@@ -515,6 +515,7 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     assert run_cli(CONFIGS / "paper_parallelepiped.yaml", tmp_path / "p", *args) == 0
     out = capsys.readouterr().out
     assert "objective 'paper': the paper's eq. 1 read literally" in out
+    assert "best known for this" not in out  # no reference is scored the paper's way
     assert "docs/paper_reproduction.md" in out
     # the reading that reaches the paper's values, beside the literal one, for these grasps
     from pinograsp.paper_readings import linf_reading
@@ -536,6 +537,13 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     groups = groups_label(contact_groups(final.normals, [c.finger for c in final.contacts]))
     assert f"; contact groups {groups})" in out  # which fingers press on which side
     assert f"n_c {final.condition:.4g}, feasible=True" in out  # four digits, as eps
+    from pinograsp.best_known import load_best_known
+
+    best = load_best_known("dlr_hit2", "parallelepiped").feasible["quality"]
+    assert (
+        f"best known for this hand, object and scoring: Q {best:.4g}; this grasp reaches "
+        f"{100 * final.quality / best:.0f} % of it" in out
+    )
 
 
 def _twice(tmp_path, *assignments: str) -> list[dict]:
