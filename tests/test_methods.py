@@ -91,6 +91,69 @@ def test_cmaes_finds_the_optimum_within_the_exact_budget_and_the_box():
     assert all(a <= b for a, b in zip(best, best[1:], strict=False))
 
 
+def _bounded_cma_reference(f, lower, upper, start, sigma, popsize, budget, rng):
+    """The search as ``cma`` runs it with ``bounds=[0, 1]`` (its own bound transform, candidate
+    by candidate), IPOP restarts and the cut last generation: every batch of candidates."""
+    import cma
+
+    span, u = upper - lower, (start - lower) / (upper - lower)
+    best_q, best_u, evaluations, batches = -np.inf, np.clip(u, 0, 1), 0, []
+    while evaluations < budget:
+        es = cma.CMAEvolutionStrategy(best_u, sigma, {
+            "bounds": [0.0, 1.0], "popsize": popsize, "verbose": -9,
+            "seed": int(rng.integers(1, 2**31 - 1)), "maxfevals": budget - evaluations})
+        while evaluations < budget and not es.stop():
+            U = np.array(es.ask())[: budget - evaluations]
+            X = lower + np.clip(U, 0, 1) * span
+            q = f(X)
+            evaluations += len(U)
+            batches.append(X)
+            k = int(np.argmax(q))
+            if q[k] > best_q:
+                best_q, best_u = q[k], np.clip(U[k], 0, 1)
+            if len(U) == es.popsize:
+                es.tell(list(U), list(-q))
+        if es.stop() and evaluations < budget:
+            popsize *= 2
+    return batches
+
+
+def test_cmaes_candidates_are_cmas_own_bounded_ones_to_the_last_bit():
+    """The search runs cma unbounded and maps whole generations into the box itself
+    (UnitBoxTransform); every candidate equals the one cma's own bound handling gives, through
+    restarts, with the optimum inside the transform's quadratic margin and steps far outside."""
+    from pinograsp.methods.cmaes import UnitBoxTransform
+
+    def f(X):
+        return -np.sum((np.atleast_2d(X) - 0.97) ** 2, axis=1)
+
+    lower, upper = -np.ones(4), np.ones(4)
+    seen = []
+
+    def recorded(X):
+        seen.append(np.array(X))
+        return f(X)
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=3001, swarm_size=12, cma_sigma=0.4)
+    problem = BoxProblem(lower, upper, recorded, budget=3001, seeds=np.zeros((1, 4)))
+    r = run_method(problem, settings, np.random.default_rng(0))
+    assert r.info["restarts"] >= 1
+    reference = _bounded_cma_reference(f, lower, upper, np.zeros(4), 0.4, 12, 3001,
+                                       np.random.default_rng(0))
+    assert len(seen) == len(reference)
+    for a, b in zip(seen, reference, strict=True):
+        np.testing.assert_array_equal(a, b)
+    # the transform itself, row by row against cma's, on every branch (shift, mirror, margins)
+    import cma
+
+    rng = np.random.default_rng(1)
+    Y = np.vstack([rng.normal(0.5, s, size=(50, 6)) for s in (0.01, 0.3, 3.0, 300.0)])
+    handler = cma.boundary_handler.BoundTransform([0.0, 1.0])
+    expected = np.array([handler.repair(y) for y in Y])
+    np.testing.assert_array_equal(UnitBoxTransform(6)(Y), expected)
+    assert np.all((expected >= 0) & (expected <= 1))
+
+
 def test_cmaes_is_deterministic_under_a_seed_and_starts_at_the_seed_grasp():
     settings = OptimizerConfig(method="cmaes", max_evaluations=300, swarm_size=10)
     first = []

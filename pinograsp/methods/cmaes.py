@@ -47,6 +47,56 @@ def run_cmaes(
     return search.snapshot()
 
 
+class UnitBoxTransform:
+    """``cma``'s bound handling for [0, 1]^n (``BoundTransform``'s piecewise linear-quadratic map
+    from the search's genotypes into the box), applied to a whole generation at once.
+
+    ``cma`` with ``bounds`` maps each candidate through ``BoxConstraintsLinQuadTransformation`` in
+    Python, one by one (about a tenth of a 10,000-evaluation run); the search instead runs ``cma``
+    unbounded and maps the generation here with the same elementwise operations, so every
+    candidate, and so every run, is the same to the last bit (``tests/test_methods.py``). The
+    bounded mode's other effects are kept: the start is the transform's inverse of the start in
+    the box and ``maxstd`` is a third of the box (``cma``'s ``maxstd_boundrange``).
+    """
+
+    def __init__(self, n: int):
+        from cma.boundary_handler import BoundTransform
+
+        self.handler = BoundTransform([0.0, 1.0])
+        tf = self.handler.bounds_tf
+        tf.initialize(n)
+        self.lb, self.ub, self.al, self.au = tf._lb, tf._ub, tf._al, tf._au
+
+    def inverse(self, u: np.ndarray) -> np.ndarray:
+        """(n,) a point of the box -> the genotype ``cma`` starts from."""
+        return np.asarray(self.handler.inverse(np.array(u, dtype=float)))
+
+    def __call__(self, Y: np.ndarray) -> np.ndarray:
+        """Genotypes (N, n) -> points of the box (N, n) (``BoxConstraintsLinQuadTransformation``'s
+        steps, in its order)."""
+        lb, ub, al, au = self.lb, self.ub, self.al, self.au
+        y = np.array(Y, dtype=float)
+        lb_, ub_, al_, au_ = (np.broadcast_to(a, y.shape) for a in (lb, ub, al, au))
+        idx = (y < lb - 2 * al - (ub - lb) / 2.0) | (y > ub + 2 * au + (ub - lb) / 2.0)
+        if idx.any():
+            r = 2 * (ub_[idx] - lb_[idx] + al_[idx] + au_[idx])
+            start = lb_[idx] - 2 * al_[idx] - (ub_[idx] - lb_[idx]) / 2.0
+            y[idx] -= r * ((y[idx] - start) // r)
+        idx = y > ub + au
+        if idx.any():
+            y[idx] -= 2 * (y[idx] - ub_[idx] - au_[idx])
+        idx = y < lb - al
+        if idx.any():
+            y[idx] += 2 * (lb_[idx] - al_[idx] - y[idx])
+        idx = y < lb + al
+        if idx.any():
+            y[idx] = lb_[idx] + (y[idx] - (lb_[idx] - al_[idx])) ** 2 / 4 / al_[idx]
+        idx = y > ub - au
+        if idx.any():
+            y[idx] = ub_[idx] - (y[idx] - (ub_[idx] + au_[idx])) ** 2 / 4 / au_[idx]
+        return y
+
+
 class CmaesSearch:
     """One CMA-ES search with IPOP restarts that can be advanced budget by budget.
 
@@ -92,6 +142,7 @@ class CmaesSearch:
         self.popsize = int(settings.swarm_size)
         self.status = "completed"
         self.es = None
+        self.box = UnitBoxTransform(n)
 
     def candidates(self, U: np.ndarray) -> np.ndarray:
         """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
@@ -125,7 +176,7 @@ class CmaesSearch:
         while self.evaluations < until:
             if self.es is None:
                 options = {
-                    "bounds": [0.0, 1.0],
+                    "maxstd": np.full(len(self.best_u), 1.0 / 3.0),  # as with bounds [0, 1]
                     "popsize": self.popsize,
                     "seed": int(self.rng.integers(1, 2**31 - 1)),
                     "verbose": -9,
@@ -133,11 +184,13 @@ class CmaesSearch:
                 }
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # cma's notes on its own settings
-                    self.es = cma.CMAEvolutionStrategy(self.best_u, self.settings.cma_sigma, options)
+                    self.es = cma.CMAEvolutionStrategy(
+                        self.box.inverse(self.best_u), self.settings.cma_sigma, options
+                    )
             es = self.es
             while self.evaluations < until and not es.stop():
-                U = np.array(es.ask())
-                U = U[: until - self.evaluations]
+                genotypes = es.ask()
+                U = self.box(np.array(genotypes[: until - self.evaluations]))
                 X = self.candidates(U)
                 q = np.asarray(problem.objective(X), float)
                 self.evaluations += len(U)
@@ -153,7 +206,7 @@ class CmaesSearch:
                     HistoryPoint(self.evaluations, time.perf_counter() - self.t0, self.best_q)
                 )
                 if len(U) == es.popsize:
-                    es.tell(list(U), list(-q))
+                    es.tell(genotypes, list(-q))
                 if problem.on_iteration is not None:
                     problem.on_iteration(self.snapshot())
             if es.stop():  # converged: IPOP, a new run from the best with twice the population
