@@ -95,17 +95,24 @@ def _reference(data: dict, path: Path) -> BestKnown:
         raise PinograspError(f"{path} is not a best-known reference: {exc}") from exc
 
 
-def gap_to_best(config_dict: dict[str, Any], quality: float, directory: Path | None = None) -> float:
-    """The gap of a run's final quality to the best feasible grasp known for its hand and
-    object; nan when there is no reference or the run is scored differently."""
+def reference_for(config_dict: dict[str, Any], directory: Path | None = None) -> BestKnown | None:
+    """The stored reference of a run configuration (``RunConfig.model_dump()``): the one of its
+    hand and object, if it is scored the same way; None otherwise (or for a user's files)."""
     hand = (config_dict.get("hand") or {}).get("name")
     obj = (config_dict.get("object") or {}).get("name")
     if not hand or not obj:
-        return math.nan
+        return None
     reference = load_best_known(hand, obj, directory)
     if reference is None or reference.scoring != scoring(config_dict):
-        return math.nan
-    return reference.gap(quality)
+        return None
+    return reference
+
+
+def gap_to_best(config_dict: dict[str, Any], quality: float, directory: Path | None = None) -> float:
+    """The gap of a run's final quality to the best feasible grasp known for its hand and
+    object; nan when there is no reference or the run is scored differently."""
+    reference = reference_for(config_dict, directory)
+    return math.nan if reference is None else reference.gap(quality)
 
 
 def _entry(run_dir: Path, record, config_dict: dict) -> dict:

@@ -157,12 +157,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _best_known_line(config, quality: float) -> str | None:
     """How the final Q compares with the best grasp known for the run's hand, object and scoring
     (``docs/best_known.md``); None where no reference has the run's scoring."""
-    from .best_known import load_best_known, scoring
+    from .best_known import reference_for
 
-    if config.hand.name is None or config.object.name is None:
-        return None
-    reference = load_best_known(config.hand.name, config.object.name)
-    if reference is None or reference.scoring != scoring(config.model_dump()):
+    reference = reference_for(config.model_dump())
+    if reference is None:
         return None
     best = reference.feasible["quality"]
     return (
