@@ -9,7 +9,7 @@ plane (the part along its normal kept), onto the surface point nearest 2 mm outs
 keeps the palm pose and the contacts' order. The grasp keeps its sides (which finger presses on
 which side, ``pinograsp/contact_groups.py``) but loses the climb towards the edges, so a search
 from it shows what the basin of those sides gives. Writes a start file (``schema_version``,
-``final`` with ``x`` and the contacts) that
+``final``: the grasp as a run record's final entry, with ``x`` and the contacts) that
 ``--set seed_grasp.method=given --set seed_grasp.start=FILE`` reads. This is the experiment of
 ``docs/best_known.md`` ("Starts in the reference's basin").
 """
@@ -40,16 +40,6 @@ def contracted(evaluator, x: np.ndarray, pull: float) -> np.ndarray:
     return out
 
 
-def start_record(evaluator, x: np.ndarray) -> dict:
-    """What ``seed_grasp.start`` reads: the grasp as a run record's ``final`` entry."""
-    surface, _, _ = evaluator.decode(np.asarray(x, float)[None])
-    contacts = [
-        {"finger": f.name, "point": surface.points[i].tolist(), "normal": surface.normals[i].tolist()}
-        for i, f in enumerate(evaluator.hand.fingers)
-    ]
-    return {"schema_version": 2, "final": {"x": [float(v) for v in x], "contacts": contacts}}
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("grasp_file", type=Path)
@@ -62,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from pinograsp.config import load_run_config
     from pinograsp.errors import PinograspError
+    from pinograsp.experiments import grasp_record
     from pinograsp.files import write_json_atomic
     from pinograsp.setup import build_setup
     from pinograsp.start_grasp import start_vector
@@ -70,9 +61,10 @@ def main(argv: list[str] | None = None) -> int:
         config, base = load_run_config(args.config, args.set)
         setup = build_setup(config, base)
         x = start_vector(setup, args.grasp_file, args.grasp)
-        moved = contracted(setup.evaluator, x, args.pull)
-        write_json_atomic(args.out, start_record(setup.evaluator, moved))
-        q = setup.evaluator.evaluate(moved).quality
+        moved = setup.evaluator.evaluate(contracted(setup.evaluator, x, args.pull))
+        # a run record's final entry (the x and contacts seed_grasp.start reads, as result.json)
+        write_json_atomic(args.out, {"schema_version": 2, "final": grasp_record(setup, moved)})
+        q = moved.quality
     except (PinograspError, ValueError) as exc:
         print(f"contracted_start: error: {exc}", file=sys.stderr)
         return 2
