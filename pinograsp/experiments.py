@@ -381,11 +381,17 @@ def _seed_only(seed, start: float) -> OptimizationResult:
     )
 
 
+def _best_x(result: OptimizationResult, final: EvaluationResult | None) -> np.ndarray:
+    """The run's best grasp: its final (the seed grasp where the search found nothing better),
+    else the search's best candidate."""
+    return final.x if final is not None and final.x is not None else result.x
+
+
 def _distinct_candidates(
     ev: GraspEvaluator, best: np.ndarray, archive: DistinctArchive | None, k: int
 ) -> list:
-    """The run's best grasp ``best`` (its final: the seed grasp where the search found nothing
-    better), then the archive's best distinct feasible ones: k at most."""
+    """The run's best grasp ``best`` (:func:`_best_x`), then the archive's best distinct
+    feasible ones: k at most."""
     chosen = [best]
     for x, _ in archive.best() if archive is not None else []:
         if len(chosen) >= k:
@@ -419,7 +425,7 @@ def validate_final(
     validator = make_validator(config, setup.hand, setup.object)
     tried = []
     chosen = None
-    best = final.x if final.x is not None else result.x
+    best = _best_x(result, final)
     for x in _distinct_candidates(setup.evaluator, best, archive, config.validation.candidates):
         candidate = setup.evaluator.evaluate(x) if x is not best else final
         if not candidate.feasible and tried:
@@ -466,8 +472,7 @@ def ranked_grasps(
         validator = None
         planner = setup.evaluator.planner or planner_from_config(config, hand, setup.object)
     out = []
-    best = final.x if final is not None and final.x is not None else result.x
-    for x in _distinct_candidates(setup.evaluator, best, archive, k):
+    for x in _distinct_candidates(setup.evaluator, _best_x(result, final), archive, k):
         grasp = setup.evaluator.evaluate(x)
         if not grasp.feasible:
             continue

@@ -116,30 +116,34 @@ def test_a_grasp_of_another_object_is_refused(tmp_path, box_setup):
         start_vector(box_setup, duck)
 
 
-def test_contacts_that_x_does_not_give_are_refused(first_run, tmp_path, box_setup):
+def _tamper_contact(entry):
+    entry["contacts"][2]["point"][0] += 1e-6
+
+
+def _tamper_finger(entry):
+    entry["contacts"][0]["finger"] = "pinky"
+
+
+def _tamper_length(entry):
+    entry["x"] = entry["x"][:-1]
+
+
+@pytest.mark.parametrize(
+    "tamper, message",
+    [
+        (_tamper_contact, "middle contact 1e-06 m"),  # contacts x does not give
+        (_tamper_finger, "fingers"),  # another hand's fingers
+        (_tamper_length, r"shape \(15,\)"),  # a vector of the wrong length
+    ],
+)
+def test_a_final_grasp_that_is_not_this_runs_kind_is_refused(
+    first_run, tmp_path, box_setup, tamper, message
+):
     record = _result(first_run)
-    record["final"]["contacts"][2]["point"][0] += 1e-6
-    path = tmp_path / "moved.json"
+    tamper(record["final"])
+    path = tmp_path / "tampered.json"
     path.write_text(json.dumps(record))
-    with pytest.raises(InvalidInputError, match="middle contact 1e-06 m"):
-        start_vector(box_setup, path)
-
-
-def test_another_hands_fingers_are_refused(first_run, tmp_path, box_setup):
-    record = _result(first_run)
-    record["final"]["contacts"][0]["finger"] = "pinky"
-    path = tmp_path / "fingers.json"
-    path.write_text(json.dumps(record))
-    with pytest.raises(InvalidInputError, match="fingers"):
-        start_vector(box_setup, path)
-
-
-def test_a_vector_of_the_wrong_length_is_refused(first_run, tmp_path, box_setup):
-    record = _result(first_run)
-    record["final"]["x"] = record["final"]["x"][:-1]
-    path = tmp_path / "short.json"
-    path.write_text(json.dumps(record))
-    with pytest.raises(InvalidInputError, match=r"shape \(15,\)"):
+    with pytest.raises(InvalidInputError, match=message):
         start_vector(box_setup, path)
 
 
