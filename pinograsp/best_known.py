@@ -25,8 +25,9 @@ from .resources import best_known_dir
 
 #: the configuration sections that define a grasp's Q and its feasibility
 SCORING_SECTIONS = ("hand", "object", "objective", "contact", "feasibility", "squeeze")
-#: objective settings that change how Q is computed but not its value (to round-off)
-_NOT_SCORING = {"objective": ("epsilon_solver",)}
+#: settings that change how Q is computed but not its value (to round-off), or only the scores
+#: of infeasible candidates
+_NOT_SCORING = {"objective": ("epsilon_solver",), "feasibility": ("check_unreachable", "grade_force_closure")}
 
 
 def scoring(config_dict: dict[str, Any]) -> dict[str, Any]:

@@ -186,6 +186,16 @@ class FeasibilityConfig(ConfigSection):
     squeeze: bool = Field(
         True, description="a balancing squeeze (squeeze section) must exist within the limits"
     )
+    check_unreachable: bool = Field(
+        _TOL.check_unreachable, description="score a candidate with an unreachable finger by its "
+        "reach shortfall plus every other check's violation at the IK's closest configuration "
+        "(false: by the shortfall alone); infeasible scores only (docs/evaluation.md)"
+    )
+    grade_force_closure: bool = Field(
+        _TOL.grade_force_closure, description="an infeasible candidate's score also falls by the "
+        "origin's distance to its wrench hull (false: every candidate lacking only force closure "
+        "scores floor - 1); infeasible scores only (docs/evaluation.md)"
+    )
 
 
 class SqueezeConfig(ConfigSection):

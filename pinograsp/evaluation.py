@@ -41,7 +41,12 @@ from .hands import Hand
 from .kinematics_kernel import CompiledTree
 from .objectives import GraspMeasures, Objective, get_term
 from .objects import GraspObject
-from .quality import FORCE_CLOSURE_RTOL, clears_force_closure, epsilon_of_wrenches
+from .quality import (
+    FORCE_CLOSURE_RTOL,
+    clears_force_closure,
+    epsilon_of_wrenches,
+    origin_distance_to_hull,
+)
 from .spatial import PalmPose
 
 #: how epsilon is computed (``docs/quality.md``)
@@ -137,6 +142,14 @@ class Tolerances:
         link_clearance: [m] least gap between the object and the palm and every link that
             carries no fingertip (``None``: the ``penetration`` rule for them too).
         force_closure: epsilon must exceed this times the largest primitive wrench norm.
+        check_unreachable: how a candidate with an unreachable finger is scored: ``False``, by its
+            reach shortfall alone (the other checks skipped); ``True``, by the shortfall plus every
+            other check's violation at the configuration the IK gets closest with. It changes only
+            infeasible scores (what guides a search towards feasibility), never a feasible Q.
+        grade_force_closure: an infeasible candidate's score also falls by the distance from the
+            origin to its contact wrench hull (:func:`~pinograsp.quality.origin_distance_to_hull`,
+            0 for a force-closure grasp); without it every candidate that lacks force closure
+            but passes the other checks scores ``floor - 1``. Infeasible scores only.
     """
 
     contact: float = 0.001
@@ -144,6 +157,8 @@ class Tolerances:
     check_finger_collisions: bool = True
     link_clearance: float | None = 0.0005
     force_closure: float = FORCE_CLOSURE_RTOL
+    check_unreachable: bool = False
+    grade_force_closure: bool = False
 
     def required_gap(self, on_fingertip_link: bool) -> float:
         """[m] the least signed distance a non-fingertip shape must keep (negative: a depth)."""
@@ -546,7 +561,8 @@ class GraspEvaluator:
                             Violation("unreachable", f.name, float(residual[k, i]))
                         )
         tc = time.perf_counter()
-        checked = np.flatnonzero(reach_ok)  # unreachable fingers: the other checks are moot
+        # unreachable fingers: the other checks at the IK's closest configuration, or skipped
+        checked = np.arange(n) if self.tolerances.check_unreachable else np.flatnonzero(reach_ok)
         if len(checked):
             J_checked = np.zeros((len(checked), F, 3, hand.model.nv))
             found = self._check_many(
@@ -612,7 +628,12 @@ class GraspEvaluator:
         # a force-closure grasp without a squeeze ranks above one that is not force closure:
         # floor - 1 + 0.5 / (1 + shortfall / 1 N), closer to the floor as the shortfall shrinks
         near = np.where(squeeze_ok, 0.0, 0.5 / (1.0 + shortfall))  # shortfall inf: 0
-        quality = np.where(feasible, objective, self.floor - 1.0 - 1000.0 * violation + near)
+        deficit = np.zeros(n)  # how far the origin lies outside the wrench hull (graded only)
+        if self.tolerances.grade_force_closure:
+            deficit = self._force_closure_deficits(p, nrm, ~(kin_ok & fc))
+        quality = np.where(
+            feasible, objective, self.floor - 1.0 - 1000.0 * violation + near - deficit
+        )
         timings = {
             "chart": t1 - t0,
             "ik": t2 - t1,
@@ -651,6 +672,17 @@ class GraspEvaluator:
                 )
             )
         return results
+
+    def _force_closure_deficits(self, p: np.ndarray, nrm: np.ndarray, which: np.ndarray):
+        """(n,) the origin's distance to each ``which`` candidate's wrench hull (0 elsewhere)."""
+        deficit = np.zeros(len(p))
+        todo = np.flatnonzero(which)
+        if len(todo):
+            W = self.contact_model.wrenches(
+                p[todo].reshape(-1, 3), nrm[todo].reshape(-1, 3), self.torque_scale
+            ).reshape(len(todo), -1, 6)
+            deficit[todo] = [origin_distance_to_hull(w) for w in W]
+        return deficit
 
     def check_configuration(
         self, q: np.ndarray, palm: PalmPose, normals: np.ndarray

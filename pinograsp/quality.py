@@ -73,6 +73,24 @@ def clears_force_closure(eps: float, W: np.ndarray, rtol: float = FORCE_CLOSURE_
     return eps > 0 and eps > rtol * float(np.sqrt((W * W).sum(axis=1).max()))
 
 
+def origin_distance_to_hull(W: np.ndarray) -> float:
+    """Distance from the origin to conv(W), W (n, d): 0 inside, the force-closure deficit outside.
+
+    min ||W^T l|| over l >= 0 with sum l = 1, solved as a non-negative least squares (scipy's
+    ``nnls``) with the sum weighted 1e3 times the largest |w| (the constraint then holds to about
+    1e-6 relative, far below what the score of an infeasible candidate needs). Units: those of W.
+    """
+    from scipy.optimize import nnls
+
+    W = np.asarray(W, dtype=float)
+    weight = 1e3 * max(float(np.abs(W).max()), 1e-300)
+    A = np.vstack([W.T, np.full(len(W), weight)])
+    b = np.zeros(W.shape[1] + 1)
+    b[-1] = weight
+    lam, _ = nnls(A, b, maxiter=50 * len(W))
+    return float(np.linalg.norm(W.T @ lam))
+
+
 def origin_strictly_inside(W: np.ndarray, tol: float = 1e-9) -> bool:
     """An independent LP test of force closure: the origin is strictly inside conv(W).
 

@@ -97,6 +97,8 @@ def build_setup(config: RunConfig, base_dir: Path | None = None) -> RunSetup:
             f.finger_collisions,
             f.link_clearance,
             f.force_closure_tolerance,
+            f.check_unreachable,
+            f.grade_force_closure,
         ),
         palm_range=config.optimizer.palm_range,
         threads=config.threads,

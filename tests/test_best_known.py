@@ -98,6 +98,12 @@ def test_a_study_reports_each_runs_gap_to_the_best_known(tmp_path, monkeypatch):
     assert math.isnan(best_known.gap_to_best(other, 0.1))
     same = validate_run_config(stored["feasible"]["config"]).model_dump()
     assert best_known.gap_to_best(same, best / 2) == pytest.approx(0.5)
+    # how infeasible candidates are scored does not change Q: the same reference applies
+    graded = dict(stored["feasible"]["config"])
+    graded["feasibility"] = {**graded.get("feasibility", {}), "check_unreachable": True}
+    graded = validate_run_config(graded).model_dump()
+    assert graded["feasibility"]["check_unreachable"] is True
+    assert best_known.gap_to_best(graded, best / 2) == pytest.approx(0.5)
 
 
 def test_a_better_stored_reference_is_kept(tmp_path):

@@ -8,10 +8,11 @@ import pytest
 from conftest import assert_close
 
 from pinograsp.charts import make_chart
-from pinograsp.evaluation import GraspEvaluator
+from pinograsp.contact_models.point import PointContact
+from pinograsp.evaluation import GraspEvaluator, Tolerances
 from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.quality import ferrari_canny
+from pinograsp.quality import ferrari_canny, origin_distance_to_hull
 from pinograsp.seed import NoFeasibleGraspError, find_seed_grasp
 
 
@@ -65,6 +66,89 @@ def test_infeasible_scores_below_floor_and_fall_with_violation(box_setup):
         assert any(v.kind == "unreachable" for v in r.violations)
         scores.append(r.quality)
     assert all(a > b for a, b in zip(scores, scores[1:], strict=False))
+
+
+def test_check_unreachable_adds_every_other_check_and_leaves_feasible_scores_alone(box_setup, dlr):
+    ev, seed = box_setup
+    full = GraspEvaluator(
+        dlr, ev.object, ev.chart, Objective("weighted"), tolerances=Tolerances(check_unreachable=True)
+    )
+    try:
+        x = seed.x.copy()
+        palm = seed.result.palm
+        # the palm 2 cm towards the COM: thumb and index out of reach, links into the object
+        x[-6:-3] = palm.position - 0.02 * palm.position / np.linalg.norm(palm.position)
+        short, every = ev.evaluate(x), full.evaluate(x)
+        assert {v.kind for v in short.violations} == {"unreachable"}
+        kinds = {v.kind for v in every.violations}
+        assert "unreachable" in kinds and "penetration" in kinds
+        reach = [v for v in every.violations if v.kind == "unreachable"]
+        assert_close(
+            np.array([v.size for v in reach]),
+            np.array([v.size for v in short.violations]),
+            1e-12,
+            "the reach shortfall is the same",
+        )
+        assert every.quality == pytest.approx(
+            ev.floor - 1.0 - 1000.0 * sum(v.size for v in every.violations), rel=1e-12
+        )
+        assert every.quality < short.quality
+        rng = np.random.default_rng(1)
+        X = seed.x + rng.normal(size=(40, len(seed.x))) * 0.01 * (ev.upper - ev.lower)
+        X = np.clip(np.vstack([seed.x, X]), ev.lower, ev.upper)
+        a, b = ev.evaluate_batch(X), full.evaluate_batch(X)
+        assert np.array_equal(a.feasible, b.feasible) and a.feasible.sum() >= 1
+        assert np.array_equal(a.quality[a.feasible], b.quality[b.feasible])
+        assert np.all(b.quality <= a.quality)
+    finally:
+        full.close()
+
+
+def test_grade_force_closure_lowers_infeasible_scores_by_the_hull_distance(box_setup, dlr):
+    ev, seed = box_setup
+    graded = GraspEvaluator(
+        dlr, ev.object, ev.chart, Objective("weighted"), tolerances=Tolerances(grade_force_closure=True)
+    )
+    try:
+        rng = np.random.default_rng(1)  # contacts moved far (palm kept): many lose force closure
+        X = seed.x + rng.normal(size=(60, len(seed.x))) * 0.1 * (ev.upper - ev.lower)
+        X[:, -6:] = seed.x[-6:]
+        X = np.clip(np.vstack([seed.x, X]), ev.lower, ev.upper)
+        a, b = ev.evaluate_batch(X), graded.evaluate_batch(X)
+        surface, _, _ = ev.decode(X)
+        W = ev.contact_model.wrenches(surface.points, surface.normals, ev.torque_scale)
+        distance = np.array([origin_distance_to_hull(w) for w in W.reshape(len(X), -1, 6)])
+        assert np.array_equal(a.feasible, b.feasible) and a.feasible[0]
+        assert np.array_equal(a.quality[a.feasible], b.quality[b.feasible])
+        infeasible = ~a.feasible
+        assert_close(b.quality[infeasible], a.quality[infeasible] - distance[infeasible], 1e-12,
+                     "graded = ungraded - the origin's distance to the hull")
+    finally:
+        graded.close()
+    # five frictionless contacts are never force closure: near the seed grasp every candidate
+    # that passes the kinematic checks lacks only that, and scores floor - 1 unless graded
+    frictionless = PointContact(mu=0.0, num_edges=1)
+    plain, graded = (
+        GraspEvaluator(dlr, ev.object, ev.chart, Objective("weighted"), contact_model=frictionless,
+                       tolerances=Tolerances(grade_force_closure=g))
+        for g in (False, True)
+    )
+    try:
+        X = np.clip(seed.x + rng.normal(size=(20, len(seed.x))) * 0.002 * (ev.upper - ev.lower),
+                    ev.lower, ev.upper)
+        only_fc = [k for k, r in enumerate(plain.evaluate_many(X))
+                   if {v.kind for v in r.violations} == {"force_closure"}]
+        assert len(only_fc) >= 5
+        a, b = plain.evaluate_batch(X[only_fc]), graded.evaluate_batch(X[only_fc])
+        assert np.all(a.quality == ev.floor - 1.0)
+        surface, _, _ = ev.decode(X[only_fc])
+        W = frictionless.wrenches(surface.points, surface.normals, ev.torque_scale)
+        distance = np.array([origin_distance_to_hull(w) for w in W.reshape(len(only_fc), -1, 6)])
+        assert_close(b.quality, ev.floor - 1.0 - distance, 1e-12, "floor - 1 - the distance")
+        assert (distance > 1e-3).sum() >= 3  # apart, where ungraded they all tie
+    finally:
+        plain.close()
+        graded.close()
 
 
 def test_penetration_is_detected(box_setup):

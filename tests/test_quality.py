@@ -16,6 +16,7 @@ from pinograsp.quality import (
     isotropy_index_G,
     manipulability_ellipsoid_volume,
     min_singular_value_G,
+    origin_distance_to_hull,
     uniformity_of_transformation,
 )
 
@@ -77,6 +78,31 @@ def test_hull_missing_the_origin_gives_zero():
     p = np.array([[x, y, 0.05] for x, y in [(0, 0), (0.01, 0), (0, 0.01), (-0.01, 0), (0, -0.01)]])
     n = np.tile([0.0, 0.0, 1.0], (5, 1))
     assert ferrari_canny(p, n) == 0.0
+
+
+@pytest.mark.parametrize(
+    "centre",
+    [np.zeros(6), np.array([3.0, 0, 0, 0, 0, 0]), np.array([2.0, -4, 0.5, 0, 1.5, 3])],
+)
+def test_origin_distance_to_a_hypercube_hull_by_hand(centre):
+    """conv of the 64 vertices of [-1, 1]^6 + c is that box: the origin's distance to it is
+    ||max(0, |c| - 1)|| (0 inside)."""
+    import itertools
+
+    V = np.array(list(itertools.product([-1.0, 1.0], repeat=6))) + centre
+    expected = float(np.linalg.norm(np.maximum(0.0, np.abs(centre) - 1.0)))
+    assert origin_distance_to_hull(V) == pytest.approx(expected, rel=1e-5, abs=1e-9)
+    shuffled = V[np.random.default_rng(0).permutation(len(V))]
+    assert origin_distance_to_hull(shuffled) == pytest.approx(expected, rel=1e-5, abs=1e-9)
+
+
+def test_origin_distance_of_a_one_sided_grasp_is_its_net_push():
+    # five frictionless contacts all pushing down on the top face: the hull's nearest point to the
+    # origin is their mean wrench at best, and the distance is at least the unit normal force
+    p = np.array([[x, y, 0.05] for x, y in [(0, 0), (0.01, 0), (0, 0.01), (-0.01, 0), (0, -0.01)]])
+    n = np.tile([0.0, 0.0, 1.0], (5, 1))
+    W = primitive_wrenches(p, n, 0.0, 1, 0.05)
+    assert origin_distance_to_hull(W) == pytest.approx(1.0, rel=1e-6)
 
 
 def test_duplicated_contacts_do_not_raise():
