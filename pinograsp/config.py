@@ -260,12 +260,15 @@ class ValidationConfig(ConfigSection):
 class SeedGraspConfig(ConfigSection):
     """The seed grasp's search (``pinograsp.seed``)."""
 
-    method: Literal["approach", "random", "given"] = Field(
+    method: Literal["approach", "census", "random", "given"] = Field(
         SEED_DEFAULTS["method"], description="approach: palm along a surface normal, fingers "
-        "closed until they touch; random: the paper's trial and error; given: the grasp in "
-        "seed_grasp.start (pinograsp.start_grasp)"
+        "closed until they touch; census: the best hand-free grasp of census_poses random palm "
+        "poses (pinograsp.census), the approach seed its fallback; random: the paper's trial "
+        "and error; given: the grasp in seed_grasp.start (pinograsp.start_grasp)"
     )
     max_poses: int = Field(SEED_DEFAULTS["max_poses"], ge=1)
+    census_poses: int = Field(SEED_DEFAULTS["census_poses"], ge=1, description="census: palm "
+                              "poses drawn")
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
     start: str | None = Field(
@@ -318,6 +321,10 @@ class OptimizerConfig(ConfigSection):
     )
     palm_offset_range: float = Field(
         0.1, gt=0, description="grasp_centre: [m] half-size of the palm offset's cube"
+    )
+    fallback_after: int = Field(
+        4000, ge=1, description="cmaes: with a fallback seed (seed_grasp.method census), start "
+        "again from it when no candidate is feasible after this many evaluations"
     )
     race_starts: int = Field(
         2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"

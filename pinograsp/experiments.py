@@ -246,6 +246,12 @@ def _run_stages(
                     method=config.seed_grasp.method,
                     samples_per_pose=config.seed_grasp.samples_per_pose,
                     combinations_per_pose=config.seed_grasp.combinations_per_pose,
+                    census_poses=config.seed_grasp.census_poses,
+                    max_palm_offset=(
+                        config.optimizer.palm_offset_range
+                        if config.optimizer.palm_coordinates == "grasp_centre"
+                        else None
+                    ),
                 )
         except KeyboardInterrupt:
             record = {
@@ -294,7 +300,7 @@ def _run_stages(
             ev.upper,
             objective,
             budget=config.optimizer.max_evaluations,
-            seeds=seed.x[None],
+            seeds=seed.x[None] if seed.fallback is None else np.stack([seed.x, seed.fallback]),
             label=config.name,
             on_iteration=checkpoint,
             evaluator=ev,
@@ -312,6 +318,10 @@ def _run_stages(
             evaluated = ev.evaluate(result.x)
             if evaluated.quality >= seed.result.quality:  # always, with an elitist swarm
                 final = evaluated
+            if seed.fallback is not None and not final.feasible:  # the census start's fallback
+                fallback = ev.evaluate(seed.fallback)
+                if fallback.quality > final.quality:
+                    final = fallback
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
                 if config.output.grasps > 1:

@@ -38,6 +38,7 @@ SEED_DEFAULTS = {
     "max_poses": 2000,
     "samples_per_pose": 96,
     "combinations_per_pose": 8,
+    "census_poses": 2000,
 }
 
 
@@ -55,12 +56,14 @@ class NoFeasibleGraspError(PinograspError):
 
 @dataclass(frozen=True)
 class SeedResult:
-    """The seed grasp, its candidate vector and the evaluations it took."""
+    """The seed grasp, its candidate vector and the evaluations it took (``census``: the start,
+    which may be infeasible, and the approach seed grasp to fall back on)."""
 
     x: np.ndarray
     result: EvaluationResult
     evaluations: int
     poses_tried: int
+    fallback: np.ndarray | None = None  # census: the feasible approach seed, if x finds nothing
 
 
 def surface_samples(evaluator: GraspEvaluator, rng: np.random.Generator, n: int):
@@ -133,9 +136,12 @@ def find_seed_grasp(
     polish_every: int = 20,
     polish_rounds: int = 12,
     polish_population: int = 16,
+    census_poses: int = SEED_DEFAULTS["census_poses"],
+    max_palm_offset: float | None = None,
 ) -> SeedResult:
-    """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`) or ``random``
-    (palm poses and contacts at random until a feasible force-closure grasp appears).
+    """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
+    (:func:`census_seed_grasp`) or ``random`` (palm poses and contacts at random until a feasible
+    force-closure grasp appears).
 
     Args:
         evaluator: the grasp evaluator (hand, object, chart, checks).
@@ -151,16 +157,19 @@ def find_seed_grasp(
         polish_rounds, polish_population: the local search's rounds and candidates a round.
         keep_per_finger: if given, the reachable samples kept per finger (nearest its mid-range
             fingertip); by default every reachable sample is a candidate.
+        census_poses, max_palm_offset: ``census``'s palm poses and palm offset bound.
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
     """
     if method == "approach":
         return approach_seed_grasp(evaluator, rng, max_poses)
+    if method == "census":
+        return census_seed_grasp(evaluator, rng, max_poses, census_poses, max_palm_offset)
     if method != "random":
         from .errors import UnknownNameError
 
-        raise UnknownNameError("seed grasp method", method, ["approach", "random"])
+        raise UnknownNameError("seed grasp method", method, ["approach", "census", "random"])
     hand, obj = evaluator.hand, evaluator.object
     r = hand.fingertip_radius
     tips_mid, _ = hand.tip_jacobians(hand.neutral()[None])
@@ -222,6 +231,35 @@ def find_seed_grasp(
                 best = (quality, x)
             recent = None
     raise _no_seed(evaluator, best, f"{max_poses} palm poses", evaluations)
+
+
+def census_seed_grasp(
+    evaluator: GraspEvaluator,
+    rng: np.random.Generator,
+    max_poses: int = SEED_DEFAULTS["max_poses"],
+    census_poses: int = SEED_DEFAULTS["census_poses"],
+    max_palm_offset: float | None = None,
+) -> SeedResult:
+    """The census start (:mod:`pinograsp.census`), with the approach seed grasp as its fallback.
+
+    The approach seed comes first (``max_poses`` approaches; it raises as
+    :func:`approach_seed_grasp` does); the census's ``census_poses`` poses then give the start.
+    When no census pose has force-closure contacts, the approach seed is the start (no fallback).
+    Evaluations: the approach seed's plus one (the start's).
+    """
+    from .census import census_start
+
+    approach = approach_seed_grasp(evaluator, rng, max_poses)
+    start = census_start(evaluator, rng, census_poses, max_palm_offset=max_palm_offset)
+    if start is None or start.epsilon <= 0:
+        return approach
+    return SeedResult(
+        start.x,
+        evaluator.evaluate(start.x),
+        approach.evaluations + 1,
+        approach.poses_tried + start.poses,
+        fallback=approach.x,
+    )
 
 
 def _no_seed(evaluator: GraspEvaluator, best, tried: str, evaluations: int) -> NoFeasibleGraspError:

@@ -207,3 +207,47 @@ def test_cmaes_keeps_its_best_candidates_for_a_refinement_within_its_budget():
     assert np.all(np.diff(r.swarm_quality) <= 0)
     np.testing.assert_allclose(_shifted_sphere(r.swarm_x), r.swarm_quality)
     assert r.swarm_quality[0] == r.quality and np.allclose(r.swarm_x[0], r.x)
+
+
+def _cliff(X):
+    """Feasible (Q >= 0) only where x_0 >= 0.5; a flat infeasible plateau elsewhere."""
+    X = np.atleast_2d(X)
+    return np.where(X[:, 0] >= 0.5, 1.0 - np.sum((X - 0.7) ** 2, axis=1), -2.0)
+
+
+def test_cmaes_falls_back_to_the_second_seed_when_nothing_is_feasible():
+    from types import SimpleNamespace
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=600, swarm_size=10,
+                               fallback_after=200)
+    calls = []
+
+    def f(X):
+        calls.append(np.array(X))
+        return _cliff(X)
+
+    evaluator = SimpleNamespace(floor=0.0)  # what the fallback reads: feasible means Q >= floor
+    seeds = np.array([[-0.8, 0.0, 0.0], [0.6, 0.1, 0.1]])  # a hopeless start, a feasible one
+    problem = BoxProblem(-np.ones(3), np.ones(3), f, budget=600, seeds=seeds, evaluator=evaluator)
+    result = run_method(problem, settings, np.random.default_rng(5))
+    assert result.info["fell_back"] and result.quality > 0.9 and result.evaluations == 600
+    spent = np.cumsum([0] + [len(X) for X in calls])[:-1]  # evaluations before each call
+    k = int(np.argmax(spent >= 200))  # the first generation from 200 evaluations on
+    before, first_after = np.vstack(calls[:k]), calls[k]
+    assert len(before) >= 200 and np.all(before[:, 0] < 0.5)  # nothing feasible from seed 1
+    assert np.abs(first_after - seeds[1]).max() < 0.02 * 2 * 6  # a new run around the fallback
+    assert len(first_after) == 10  # with the first population again
+
+    # from a start that finds feasible grasps, the fallback changes nothing, bit for bit
+    good = np.array([[0.55, 0.0, 0.0], [0.6, 0.1, 0.1]])
+    with_fallback = run_method(
+        BoxProblem(-np.ones(3), np.ones(3), _cliff, budget=600, seeds=good, evaluator=evaluator),
+        settings, np.random.default_rng(5),
+    )
+    alone = run_method(
+        BoxProblem(-np.ones(3), np.ones(3), _cliff, budget=600, seeds=good[:1], evaluator=evaluator),
+        settings, np.random.default_rng(5),
+    )
+    assert not with_fallback.info["fell_back"]
+    assert np.array_equal(with_fallback.x, alone.x)
+    assert [h.best_quality for h in with_fallback.history] == [h.best_quality for h in alone.history]

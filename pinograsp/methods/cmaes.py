@@ -125,16 +125,13 @@ class CmaesSearch:
         n = len(self.lower)
         self.started = time.perf_counter()
         self.t0 = problem.start_time if problem.start_time is not None else self.started
-        if start is None and problem.seeds is not None:
+        seeded = start is None and problem.seeds is not None
+        if seeded:
             start = problem.seeds[0]
         if start is None:
             centre = np.full(n, 0.5)
         else:
-            start = np.asarray(start, float)
-            if self.coordinates is not None:
-                start = self.coordinates.coordinates(start)[0]
-                self.coordinates.require_inside(start)
-            centre = (start - self.lower) / self.span
+            centre = self._unit(start)
         self.best_u, self.best_q = np.clip(centre, 0.0, 1.0), -np.inf
         self.best_x = self.candidates(self.best_u[None])[0]
         self.evaluations, self.history, self.restarts = 0, [], 0
@@ -143,6 +140,32 @@ class CmaesSearch:
         self.status = "completed"
         self.es = None
         self.box = UnitBoxTransform(n)
+        # a second seed (the census's fallback, pinograsp.seed) to start again from when the
+        # first finds nothing feasible in fallback_after evaluations
+        self.fallback = None
+        if seeded and len(problem.seeds) > 1:
+            self.fallback = self._unit(problem.seeds[1])
+        self.fell_back = False
+
+    def _unit(self, x: np.ndarray) -> np.ndarray:
+        """A candidate (n,) -> its search point in [0, 1]^n (unclipped)."""
+        x = np.asarray(x, float)
+        if self.coordinates is not None:
+            x = self.coordinates.coordinates(x)[0]
+            self.coordinates.require_inside(x)
+        return (x - self.lower) / self.span
+
+    def _fall_back(self) -> None:
+        """Decided once: with no feasible candidate yet, a new run (the first population) from
+        the fallback seed; else the fallback is dropped."""
+        floor = getattr(self.problem.evaluator, "floor", None)
+        fallback, self.fallback = self.fallback, None
+        if fallback is None or floor is None or self.best_q >= floor:
+            return
+        self.fell_back = True
+        self.best_u = np.clip(fallback, 0.0, 1.0)
+        self.popsize = int(self.settings.swarm_size)
+        self.es = None
 
     def candidates(self, U: np.ndarray) -> np.ndarray:
         """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
@@ -160,6 +183,7 @@ class CmaesSearch:
             method=self.method,
             info={
                 "restarts": self.restarts,
+                "fell_back": self.fell_back,
                 "final_popsize": self.popsize,
                 "palm_coordinates": getattr(self.settings, "palm_coordinates", "object"),
             },
@@ -173,7 +197,10 @@ class CmaesSearch:
 
         problem = self.problem
         until = min(int(until), self.budget)
+        after = int(getattr(self.settings, "fallback_after", self.budget))
         while self.evaluations < until:
+            if self.fallback is not None and self.evaluations >= after:
+                self._fall_back()
             if self.es is None:
                 options = {
                     "maxstd": np.full(len(self.best_u), 1.0 / 3.0),  # as with bounds [0, 1]
@@ -189,6 +216,8 @@ class CmaesSearch:
                     )
             es = self.es
             while self.evaluations < until and not es.stop():
+                if self.fallback is not None and self.evaluations >= after:
+                    break  # the outer loop falls back if nothing is feasible yet
                 genotypes = es.ask()
                 U = self.box(np.array(genotypes[: until - self.evaluations]))
                 X = self.candidates(U)
