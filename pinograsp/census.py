@@ -10,8 +10,11 @@ and middle against ring and little, ``docs/best_known.md``). The census looks wi
    mid-range joints) at the object's COM plus a uniform offset of up to half the object's radius;
 2. each finger's contact is the surface point nearest its fingertip centre at mid-range joints
    (no IK, no collision check: where the hand, held still, would touch);
-3. each pose's contacts are scored by their Ferrari-Canny epsilon alone (the run's contact model
-   and torque scale; 0 without force closure), with no hand in the score;
+3. each pose's contacts are scored by their Ferrari-Canny epsilon alone (the run's contact model,
+   torques over the contacts' own radius, the largest ||p_i||, as :func:`~pinograsp.quality.
+   ferrari_canny` does by default; 0 without force closure), with no hand in the score. With the
+   object's torque scale instead, the chosen starts led to worse grasps on the parallelepiped
+   (``docs/best_known.md``, "The census start");
 4. the start is the pose with the largest epsilon: typically infeasible (fingertips off the
    surface, links in the object), so the search starts by walking it to feasibility.
 
@@ -87,9 +90,12 @@ def census_start(
     index = np.flatnonzero(keep)
     if len(index) == 0:
         return None
+    # torques over each pose's own contact radius (the largest ||p_i||, ferrari_canny's default)
     W = evaluator.contact_model.wrenches(
-        points[index].reshape(-1, 3), normals[index].reshape(-1, 3), evaluator.torque_scale
+        points[index].reshape(-1, 3), normals[index].reshape(-1, 3), 1.0
     ).reshape(len(index), -1, 6)
+    radius = np.linalg.norm(points[index], axis=2).max(axis=1)
+    W[:, :, 3:] /= np.maximum(radius, 1e-12)[:, None, None]
     eps = _epsilons(evaluator, W)
     fc = np.array([clears_force_closure(e, w, evaluator.tolerances.force_closure)
                    for e, w in zip(eps, W, strict=True)])

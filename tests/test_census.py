@@ -38,7 +38,7 @@ def _by_hand(ev, seed: int, poses: int, removed_face: int | None = None):
         if obj.signed_distance(t[k][None])[0] < 0 or np.any(surface.faces == removed_face):
             continue
         candidates += 1
-        eps = ferrari_canny(surface.points, surface.normals, 0.4, 8, ev.torque_scale)
+        eps = ferrari_canny(surface.points, surface.normals, 0.4, 8, None)  # own radius
         if eps > best[0]:
             best = (eps, (t[k], R[k], surface.points))
     return (*best, candidates)
