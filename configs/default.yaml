@@ -13,3 +13,6 @@ contact: {mu: 0.4, num_edges: 8, torque_scale: null}
 objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.02,
             palm_coordinates: grasp_centre}
+# an unreachable candidate is scored by every check at the IK's closest configuration, not by its
+# reach shortfall alone (docs/evaluation.md; box median 0.1897 -> 0.2182 over 20 seeds, p = 0.03)
+feasibility: {check_unreachable: true}
