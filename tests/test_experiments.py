@@ -602,3 +602,55 @@ def test_the_ranked_grasps_hold_the_final_grasp_when_the_search_found_nothing_be
     assert r["final"]["x"] == r["initial"]["x"]  # the search did not beat the seed
     assert [g["x"] for g in r["grasps"]][:1] == [r["final"]["x"]]
 
+
+
+def test_a_census_run_that_finds_nothing_feasible_ends_on_its_fallback(tmp_path):
+    """84 evaluations from the (infeasible) census start, too few to reach a feasible grasp and
+    too few to fall back inside the search: the final grasp is the approach seed grasp."""
+    from pinograsp.config import load_run_config
+    from pinograsp.seed import census_seed_grasp
+    from pinograsp.setup import build_setup
+
+    sets = ["seed_grasp.method=census", "seed_grasp.census_poses=400",
+            "optimizer.max_evaluations=84", "validation.enabled=false",
+            "feasibility.grade_force_closure=true"]
+    out = tmp_path / "census"
+    assert run_set(CONFIGS / "default.yaml", out, *sets) == 0
+    record = json.loads((out / "result.json").read_text())
+    config, _ = load_run_config(CONFIGS / "default.yaml", sets)
+    setup = build_setup(config)
+    try:
+        seed = census_seed_grasp(
+            setup.evaluator, np.random.default_rng(config.seed), config.seed_grasp.max_poses,
+            400, max_palm_offset=config.optimizer.palm_offset_range,
+        )
+        fallback = setup.evaluator.evaluate(seed.fallback)
+    finally:
+        setup.evaluator.close()
+    assert not record["initial"]["feasible"]  # the census start
+    assert_close(np.array(record["initial"]["x"]), seed.x, 0.0, "the run's census start")
+    assert record["seed_evaluations"] == seed.evaluations
+    assert not record["optimizer_info"]["fell_back"]
+    assert record["final"]["feasible"]
+    assert_close(np.array(record["final"]["x"]), seed.fallback, 0.0, "the fallback seed grasp")
+    assert record["final"]["quality"] == pytest.approx(fallback.quality, abs=1e-12)
+
+
+@pytest.mark.parametrize("coordinates, bound", [("grasp_centre", 0.07), ("object", None)])
+def test_the_census_is_bounded_by_the_grasp_centred_palm_cube(tmp_path, monkeypatch,
+                                                              coordinates, bound):
+    import pinograsp.seed as seed_module
+
+    seen = {}
+    real = seed_module.census_seed_grasp
+
+    def spy(evaluator, rng, max_poses, census_poses, max_palm_offset):
+        seen.update(census_poses=census_poses, max_palm_offset=max_palm_offset)
+        return real(evaluator, rng, max_poses, census_poses, max_palm_offset)
+
+    monkeypatch.setattr(seed_module, "census_seed_grasp", spy)
+    assert run_set(CONFIGS / "default.yaml", tmp_path / "o", "seed_grasp.method=census",
+                   "seed_grasp.census_poses=50", "optimizer.max_evaluations=42",
+                   f"optimizer.palm_coordinates={coordinates}",
+                   "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
+    assert seen == {"census_poses": 50, "max_palm_offset": bound}
