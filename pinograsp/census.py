@@ -32,7 +32,6 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .evaluation import GraspEvaluator
-from .quality import clears_force_closure, epsilon_of_wrenches
 from .spatial import PalmPose
 
 
@@ -79,10 +78,11 @@ def census_start(
     surface, _ = obj.closest_points(tips.reshape(-1, 3))
     points = surface.points.reshape(poses, F, 3)
     normals = surface.normals.reshape(poses, F, 3)
+    faces = surface.faces.reshape(poses, F)
     keep = obj.signed_distance(t) >= 0  # a palm inside the object: hopeless
     removed = getattr(chart, "removed_face", None)
     if removed is not None:
-        keep &= ~np.any(surface.faces.reshape(poses, F) == removed, axis=1)
+        keep &= ~np.any(faces == removed, axis=1)
     if max_palm_offset is not None:
         targets = points + r * normals
         d = t - (targets.mean(axis=1) - R @ centre_P)
@@ -96,20 +96,9 @@ def census_start(
     ).reshape(len(index), -1, 6)
     radius = np.linalg.norm(points[index], axis=2).max(axis=1)
     W[:, :, 3:] /= np.maximum(radius, 1e-12)[:, None, None]
-    eps = _epsilons(evaluator, W)
-    fc = np.array([clears_force_closure(e, w, evaluator.tolerances.force_closure)
-                   for e, w in zip(eps, W, strict=True)])
-    eps = np.where(fc, eps, 0.0)
+    eps, _ = evaluator.force_closure_epsilons(W)
     k = int(index[int(np.argmax(eps))])
-    coords = chart.inverse(points[k], surface.faces.reshape(poses, F)[k])
+    coords = chart.inverse(points[k], faces[k])
     x = np.clip(evaluator.encode(coords, PalmPose(t[k], R[k])), evaluator.lower, evaluator.upper)
     return CensusStart(x, float(eps.max()), poses, len(index))
 
-
-def _epsilons(evaluator: GraspEvaluator, W: np.ndarray) -> np.ndarray:
-    """(B,) epsilon of each wrench set (B, g, 6) by the evaluator's solver."""
-    if evaluator.epsilon_solver == "expanding_polytope":
-        from .closest_facet import epsilons
-
-        return epsilons(W, evaluator.threads)
-    return np.array([epsilon_of_wrenches(w) for w in W])

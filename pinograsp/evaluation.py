@@ -589,22 +589,10 @@ class GraspEvaluator:
             wrench_sets = self.contact_model.wrenches(
                 p[idx].reshape(-1, 3), nrm[idx].reshape(-1, 3), self.torque_scale
             ).reshape(len(idx), -1, 6)
-        if len(idx) and self.epsilon_solver == "expanding_polytope":
-            eps[idx] = closest_facet.epsilons(
-                wrench_sets, self.threads if threads is None else threads
-            )
-        elif self._pool is not None and len(wrench_sets) > 1:
-            eps[idx] = list(self._pool.map(epsilon_of_wrenches, wrench_sets))
-        else:
-            eps[idx] = [epsilon_of_wrenches(W) for W in wrench_sets]
-        t4 = time.perf_counter()
-
-        # force closure: epsilon clearly above zero for the wrenches' scale (a grasp whose origin
-        # lies on the hull's boundary gets epsilon ~ 1e-11 from the joggled hull)
         fc = np.zeros(n, dtype=bool)
-        for k, W in zip(idx, wrench_sets, strict=True):
-            fc[k] = clears_force_closure(eps[k], W, self.tolerances.force_closure)
-        eps = np.where(fc, eps, 0.0)
+        if len(idx):
+            eps[idx], fc[idx] = self.force_closure_epsilons(wrench_sets, threads)
+        t4 = time.perf_counter()
         squeeze_ok = np.ones(n, dtype=bool)
         shortfall = np.zeros(n)  # [N] how far the best squeeze's forces leave the cones
         closing = np.flatnonzero(kin_ok & fc)
@@ -672,6 +660,26 @@ class GraspEvaluator:
                 )
             )
         return results
+
+    def force_closure_epsilons(
+        self, wrench_sets: np.ndarray, threads: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """epsilon (B,) of each wrench set (B, g, 6) by the evaluator's solver, 0 where the set is
+        not force closure, and that test (B,) bool: epsilon clearly above zero for the wrenches'
+        scale (a grasp whose origin lies on the hull's boundary gets epsilon ~ 1e-11 from the
+        joggled hull)."""
+        if self.epsilon_solver == "expanding_polytope":
+            eps = closest_facet.epsilons(wrench_sets, self.threads if threads is None else threads)
+        elif self._pool is not None and len(wrench_sets) > 1:
+            eps = np.array(list(self._pool.map(epsilon_of_wrenches, wrench_sets)), dtype=float)
+        else:
+            eps = np.array([epsilon_of_wrenches(W) for W in wrench_sets], dtype=float)
+        fc = np.array(
+            [clears_force_closure(e, W, self.tolerances.force_closure)
+             for e, W in zip(eps, wrench_sets, strict=True)],
+            dtype=bool,
+        )
+        return np.where(fc, eps, 0.0), fc
 
     def _force_closure_deficits(self, p: np.ndarray, nrm: np.ndarray, which: np.ndarray):
         """(n,) the origin's distance to each ``which`` candidate's wrench hull (0 elsewhere)."""
