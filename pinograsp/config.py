@@ -260,15 +260,21 @@ class ValidationConfig(ConfigSection):
 class SeedGraspConfig(ConfigSection):
     """The seed grasp's search (``pinograsp.seed``)."""
 
-    method: Literal["approach", "census", "random", "given"] = Field(
+    method: Literal["approach", "census", "contacts_first", "random", "given"] = Field(
         SEED_DEFAULTS["method"], description="approach: palm along a surface normal, fingers "
         "closed until they touch; census: the best hand-free grasp of census_poses random palm "
-        "poses (pinograsp.census), the approach seed its fallback; random: the paper's trial "
-        "and error; given: the grasp in seed_grasp.start (pinograsp.start_grasp)"
+        "poses (pinograsp.census), the approach seed its fallback; contacts_first: the best "
+        "hand-free contact sets, a palm fitted to reach them (pinograsp.contacts_first), the "
+        "approach seed its fallback; random: the paper's trial and error; given: the grasp in "
+        "seed_grasp.start (pinograsp.start_grasp)"
     )
     max_poses: int = Field(SEED_DEFAULTS["max_poses"], ge=1)
     census_poses: int = Field(SEED_DEFAULTS["census_poses"], ge=1, description="census: palm "
                               "poses drawn")
+    contact_sets: int = Field(SEED_DEFAULTS["contact_sets"], ge=1, description="contacts_first: "
+                              "hand-free contact sets (pinograsp.hand_free)")
+    assignments: int = Field(SEED_DEFAULTS["assignments"], ge=1, description="contacts_first: "
+                             "finger assignments of each set given a full palm fit")
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
     start: str | None = Field(
@@ -323,7 +329,8 @@ class OptimizerConfig(ConfigSection):
         0.1, gt=0, description="grasp_centre: [m] half-size of the palm offset's cube"
     )
     fallback_after: int = Field(
-        4000, ge=1, description="cmaes: with a fallback seed (seed_grasp.method census), start "
+        4000, ge=1, description="cmaes: with a fallback seed (seed_grasp.method census or "
+        "contacts_first), start "
         "again from it when no candidate is feasible after this many evaluations"
     )
     race_starts: int = Field(

@@ -247,6 +247,8 @@ def _run_stages(
                     samples_per_pose=config.seed_grasp.samples_per_pose,
                     combinations_per_pose=config.seed_grasp.combinations_per_pose,
                     census_poses=config.seed_grasp.census_poses,
+                    contact_sets=config.seed_grasp.contact_sets,
+                    assignments=config.seed_grasp.assignments,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"
@@ -318,7 +320,7 @@ def _run_stages(
             evaluated = ev.evaluate(result.x)
             if evaluated.quality >= seed.result.quality:  # always, with an elitist swarm
                 final = evaluated
-            if seed.fallback is not None and not final.feasible:  # the census start's fallback
+            if seed.fallback is not None and not final.feasible:  # census, contacts_first
                 fallback = ev.evaluate(seed.fallback)
                 if fallback.quality > final.quality:
                     final = fallback

@@ -39,7 +39,13 @@ SEED_DEFAULTS = {
     "samples_per_pose": 96,
     "combinations_per_pose": 8,
     "census_poses": 2000,
+    "contact_sets": 4,
+    "assignments": 6,
 }
+
+
+#: [m] the largest total violation of a contacts-first start the search is left to repair
+REPAIRABLE_VIOLATION = 2e-3
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -138,9 +144,12 @@ def find_seed_grasp(
     polish_population: int = 16,
     census_poses: int = SEED_DEFAULTS["census_poses"],
     max_palm_offset: float | None = None,
+    contact_sets: int = SEED_DEFAULTS["contact_sets"],
+    assignments: int = SEED_DEFAULTS["assignments"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
-    (:func:`census_seed_grasp`) or ``random`` (palm poses and contacts at random until a feasible
+    (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
+    ``random`` (palm poses and contacts at random until a feasible
     force-closure grasp appears).
 
     Args:
@@ -157,7 +166,10 @@ def find_seed_grasp(
         polish_rounds, polish_population: the local search's rounds and candidates a round.
         keep_per_finger: if given, the reachable samples kept per finger (nearest its mid-range
             fingertip); by default every reachable sample is a candidate.
-        census_poses, max_palm_offset: ``census``'s palm poses and palm offset bound.
+        census_poses, max_palm_offset: ``census``'s palm poses and the palm offset bound
+            (``census``, ``contacts_first``).
+        contact_sets, assignments: ``contacts_first``'s hand-free contact sets and finger
+            assignments fitted per set.
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -166,10 +178,16 @@ def find_seed_grasp(
         return approach_seed_grasp(evaluator, rng, max_poses)
     if method == "census":
         return census_seed_grasp(evaluator, rng, max_poses, census_poses, max_palm_offset)
+    if method == "contacts_first":
+        return contacts_first_seed_grasp(
+            evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset
+        )
     if method != "random":
         from .errors import UnknownNameError
 
-        raise UnknownNameError("seed grasp method", method, ["approach", "census", "random"])
+        raise UnknownNameError(
+            "seed grasp method", method, ["approach", "census", "contacts_first", "random"]
+        )
     hand, obj = evaluator.hand, evaluator.object
     r = hand.fingertip_radius
     tips_mid, _ = hand.tip_jacobians(hand.neutral()[None])
@@ -260,6 +278,48 @@ def census_seed_grasp(
         approach.poses_tried + start.poses,
         fallback=approach.x,
     )
+
+
+def contacts_first_seed_grasp(
+    evaluator: GraspEvaluator,
+    rng: np.random.Generator,
+    max_poses: int = SEED_DEFAULTS["max_poses"],
+    contact_sets: int = SEED_DEFAULTS["contact_sets"],
+    assignments: int = SEED_DEFAULTS["assignments"],
+    max_palm_offset: float | None = None,
+) -> SeedResult:
+    """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
+    fallback.
+
+    The approach seed comes first (``max_poses`` approaches; it raises as
+    :func:`approach_seed_grasp` does); then the ``contact_sets`` x ``assignments`` candidates
+    are scored by the full evaluator in one batch. The best of them is the start when it is
+    feasible and scores above the approach seed, or when it is infeasible by at most
+    :data:`REPAIRABLE_VIOLATION` in all (the search walks it to feasibility, the approach seed
+    its fallback as the census's start has); otherwise the approach seed is the start. Evaluations: the approach seed's, the candidates'
+    and one for the start's explanation.
+    """
+    from .contacts_first import contacts_first_candidates
+
+    approach = approach_seed_grasp(evaluator, rng, max_poses)
+    candidates = contacts_first_candidates(
+        evaluator, rng, contact_sets, assignments, max_palm_offset
+    )
+    if not candidates:
+        return approach
+    X = np.stack([c.x for c in candidates])
+    batch = evaluator.evaluate_batch(X)
+    k = int(np.argmax(batch.quality))
+    result = evaluator.evaluate(X[k])
+    evaluations = approach.evaluations + len(X) + 1
+    if (result.feasible and result.quality > approach.result.quality) or (
+        not result.feasible and result.violation <= REPAIRABLE_VIOLATION
+    ):
+        return SeedResult(
+            X[k], result, evaluations, approach.poses_tried,
+            fallback=None if result.feasible else approach.x,
+        )
+    return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried)
 
 
 def _no_seed(evaluator: GraspEvaluator, best, tried: str, evaluations: int) -> NoFeasibleGraspError:

@@ -1,0 +1,139 @@
+"""The contacts-first start: the best hand-free contacts, then a hand placed to reach them.
+
+The approach and census starts (:mod:`pinograsp.seed`, :mod:`pinograsp.census`) choose a palm
+pose and take the contacts it gives; a search from there keeps the grasp's topology (which finger
+presses on which side), and on the paper's parallelepiped none of 60 approach starts had the
+topology of the best grasps known (``docs/best_known.md``). This start goes the other way:
+
+1. the ``sets`` best hand-free contact sets (:func:`pinograsp.hand_free.best_contact_sets`:
+   epsilon of the contacts alone, the run's torque scale);
+2. for each, every assignment of the contacts to the fingers (F! of them, at most
+   :data:`MAX_ASSIGNMENTS` drawn at random beyond that) gets a palm pose fitted for reach alone
+   (:meth:`pinograsp.palm_fit.PalmFitter.screen`: the least over ``screen_rotations`` random
+   rotations); the
+   ``assignments`` best are fitted again with the links kept out of the object and apart (two
+   climbs: from the screening's rotation and from a random one);
+3. the resulting ``sets`` × ``assignments`` candidates are returned ordered by their fit's cost
+   for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
+
+No step costs an exact evaluation; the hand-free epsilons and fit costs are cheap (no collision
+checks beyond the link samples, no squeeze). ``docs/evaluation.md`` ("Seed grasps") has the
+defaults and what they cost.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .evaluation import GraspEvaluator
+from .hand_free import ContactSet, best_contact_sets
+from .palm_fit import PalmFitter
+from .spatial import PalmPose
+
+#: the most finger assignments screened per contact set (beyond F!, a random sample)
+MAX_ASSIGNMENTS = 720
+
+
+@dataclass(frozen=True)
+class ContactsFirstCandidate:
+    """One candidate of the contacts-first start.
+
+    Attributes:
+        x: (n,) the candidate vector (inside the evaluator's box).
+        epsilon: its contact set's hand-free epsilon.
+        cost: its palm fit's cost (:mod:`pinograsp.palm_fit`).
+        assignment: (F,) the contact (of the set) each finger touches.
+    """
+
+    x: np.ndarray
+    epsilon: float
+    cost: float
+    assignment: tuple[int, ...]
+
+
+def _assignments(F: int, rng: np.random.Generator) -> list[tuple[int, ...]]:
+    if math.factorial(F) <= MAX_ASSIGNMENTS:
+        return list(itertools.permutations(range(F)))
+    return [tuple(rng.permutation(F)) for _ in range(MAX_ASSIGNMENTS)]
+
+
+def contacts_first_candidates(
+    evaluator: GraspEvaluator,
+    rng: np.random.Generator,
+    sets: int = 4,
+    assignments: int = 6,
+    max_palm_offset: float | None = None,
+    screen_rotations: int = 2000,
+    fit_evaluations: int = 1000,
+    pulls: tuple[float, ...] = (0.0, 0.25),
+    hand_free_evaluations: int = 2500,
+) -> list[ContactsFirstCandidate]:
+    """The contacts-first candidates (module docstring), lowest fit cost first.
+
+    Args:
+        evaluator: the run's evaluator.
+        rng: the random generator (the same seed gives the same candidates).
+        sets: hand-free contact sets.
+        assignments: finger assignments kept per set for the second fit.
+        max_palm_offset: [m] the grasp-centred palm offset bound of the search (None: object
+            coordinates).
+        screen_rotations: random palm rotations of the screening
+            (:meth:`~pinograsp.palm_fit.PalmFitter.screen`).
+        fit_evaluations: cost evaluations of each of a second fit's two climbs.
+        pulls: each set is fitted as found and with its contacts pulled these fractions
+            towards their centroid (:func:`pulled`).
+        hand_free_evaluations: hand-free evaluations of each set's climb.
+    """
+    fitter = PalmFitter(evaluator, max_palm_offset)
+    out = []
+    for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations):
+        if found.epsilon <= 0:
+            continue
+        fitted: list[ContactSet] = []
+        for pull in pulls:
+            contact_set = pulled(evaluator, found, pull)
+            if any(contact_set is done for done in fitted):  # a pull the chart cannot hold
+                continue
+            fitted.append(contact_set)
+            out += _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations,
+                           fit_evaluations)
+    return sorted(out, key=lambda c: c.cost)
+
+
+def pulled(evaluator: GraspEvaluator, contact_set: ContactSet, pull: float) -> ContactSet:
+    """The contact set with every contact moved ``pull`` of the way towards the contacts'
+    centroid in its own tangent plane, then onto the nearest surface point (0: unchanged; the
+    epsilon kept is the set's own). Best sets put contacts on edges and corners, where a
+    fingertip sphere touches the neighbouring face too; pulled in, they are easier to reach and
+    the search climbs back out (``docs/best_known.md``, "Starts in the reference's basin")."""
+    if pull == 0:
+        return contact_set
+    p, n = contact_set.points, contact_set.normals
+    d = p.mean(axis=0) - p
+    d -= np.sum(d * n, axis=1, keepdims=True) * n
+    near, _ = evaluator.object.closest_points(p + pull * d)
+    removed = getattr(evaluator.chart, "removed_face", None)
+    if removed is not None and np.any(near.faces == removed):
+        return contact_set  # the chart cannot hold it pulled: as found
+    coords = evaluator.chart.inverse(near.points, near.faces)
+    return ContactSet(contact_set.epsilon, coords, near.points, near.normals)
+
+
+def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, fit_evaluations):
+    """The ``assignments`` best-screened finger assignments of one contact set, fitted."""
+    targets = contact_set.points + evaluator.hand.fingertip_radius * contact_set.normals
+    perms = np.array(_assignments(evaluator.n_fingers, rng))
+    screened, rotvecs = fitter.screen(targets, perms, rng, screen_rotations)
+    out = []
+    for a in np.argsort(screened, kind="stable")[:assignments]:
+        perm = [int(i) for i in perms[a]]
+        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, rotvec=rotvecs[a])
+        palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
+        x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,
+                    evaluator.upper)
+        out.append(ContactsFirstCandidate(x, contact_set.epsilon, fit.cost, tuple(perm)))
+    return out

@@ -1,0 +1,100 @@
+"""The contacts-first start: hand-free contact sets, each finger assignment's palm fitted."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import assert_close
+
+from pinograsp.charts import make_chart
+from pinograsp.contacts_first import ContactsFirstCandidate, contacts_first_candidates, pulled
+from pinograsp.evaluation import GraspEvaluator
+from pinograsp.hand_free import ContactSet, best_contact_sets
+from pinograsp.objectives import Objective
+from pinograsp.objects import load_object
+from pinograsp.seed import REPAIRABLE_VIOLATION, approach_seed_grasp, contacts_first_seed_grasp
+
+SMALL = {"sets": 1, "assignments": 2, "screen_rotations": 200, "fit_evaluations": 240,
+         "hand_free_evaluations": 300}
+
+
+@pytest.fixture(scope="module")
+def box(dlr):
+    obj = load_object("parallelepiped")
+    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
+    yield ev
+    ev.close()
+
+
+def test_candidates_are_the_sets_contacts_assigned_to_the_fingers(box):
+    cands = contacts_first_candidates(box, np.random.default_rng(2), max_palm_offset=0.1, **SMALL)
+    again = contacts_first_candidates(box, np.random.default_rng(2), max_palm_offset=0.1, **SMALL)
+    assert [c.cost for c in cands] == [c.cost for c in again]
+    assert all(np.array_equal(a.x, b.x) for a, b in zip(cands, again, strict=True))
+    assert len(cands) == 4  # one set, as found and pulled in, two assignments each
+    assert [c.cost for c in cands] == sorted(c.cost for c in cands)
+    (found,) = best_contact_sets(box, np.random.default_rng(2), 1, evaluations=300)
+    for c in cands:
+        assert sorted(c.assignment) == [0, 1, 2, 3, 4]
+        assert np.all(c.x >= box.lower) and np.all(c.x <= box.upper)
+        assert c.epsilon == found.epsilon
+        surface, _, _ = box.decode(c.x[None])
+        as_found = np.allclose(surface.points, found.points[list(c.assignment)], atol=1e-12)
+        inward = pulled(box, found, 0.25).points[list(c.assignment)]
+        assert as_found or np.allclose(surface.points, inward, atol=1e-12)
+
+
+def test_a_pulled_set_moves_each_contact_a_quarter_of_the_way_in_its_tangent_plane(box):
+    pts = np.array([[0.0225, 0.02, 0.04], [0.0225, -0.02, -0.04], [-0.0225, 0.0, 0.04],
+                    [-0.0225, 0.02, -0.04], [0.0225, 0.0, 0.0]])
+    near, _ = box.object.closest_points(pts)
+    s = ContactSet(0.1, box.chart.inverse(near.points, near.faces), near.points, near.normals)
+    p = pulled(box, s, 0.25)
+    centroid = s.points.mean(axis=0)
+    for i in range(5):  # every contact on an x face: y and z move, x stays
+        expected = s.points[i] + 0.25 * (centroid - s.points[i])
+        expected[0] = s.points[i, 0]
+        assert_close(p.points[i], expected, 1e-9, f"contact {i}")
+    assert pulled(box, s, 0.0) is s
+    assert_close(box.chart.map(p.coords).points, p.points, 1e-9, "the chart holds the pulled set")
+
+
+def _candidate(x):
+    return ContactsFirstCandidate(np.asarray(x, float), 0.3, 0.0, (0, 1, 2, 3, 4))
+
+
+def test_the_start_rule(box, monkeypatch):
+    """The best candidate is the start when it is feasible and above the approach seed, or
+    infeasible by at most REPAIRABLE_VIOLATION (then the approach seed is its fallback); else
+    the approach seed is the start."""
+    import pinograsp.contacts_first as cf
+
+    approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
+    rng = np.random.default_rng(11)
+    near = None  # a feasible-looking candidate nudged until it is a little infeasible
+    X = approach.x + rng.normal(0, 1e-3, (400, len(approach.x))) * (box.upper - box.lower)
+    X = np.clip(X, box.lower, box.upper)
+    results = box.evaluate_many(X)
+    near = next(x for x, r in zip(X, results, strict=True)
+                if not r.feasible and 0 < r.violation <= REPAIRABLE_VIOLATION)
+    far = next(x for x, r in zip(X, results, strict=True)
+               if not r.feasible and r.violation > REPAIRABLE_VIOLATION)
+    better = next((x for x, r in zip(X, results, strict=True)
+                   if r.feasible and r.quality > approach.result.quality), None)
+    worse = next(x for x, r in zip(X, results, strict=True)
+                 if r.feasible and r.quality < approach.result.quality)
+    cases = [([near, far], near, approach.x), ([far], approach.x, None),
+             ([worse], approach.x, None)]
+    if better is not None:
+        cases.append(([far, better, near], better, None))
+    for given, start, fallback in cases:
+        monkeypatch.setattr(cf, "contacts_first_candidates",
+                            lambda *a, given=given, **k: [_candidate(x) for x in given])
+        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600)
+        assert np.array_equal(seed.x, start)
+        assert (seed.fallback is None) == (fallback is None)
+        if fallback is not None:
+            assert np.array_equal(seed.fallback, fallback)
+        assert seed.evaluations == approach.evaluations + len(given) + 1
+        assert seed.result.quality == box.evaluate(seed.x).quality
+    assert better is not None, "no nudged candidate beat the approach seed: the feasible case untested"

@@ -1,0 +1,62 @@
+"""Hand-free contact sets: epsilon of the contacts alone, climbed in the chart's coordinates."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from pinograsp.charts import make_chart
+from pinograsp.evaluation import GraspEvaluator
+from pinograsp.hand_free import best_contact_sets, hand_free_epsilons
+from pinograsp.objectives import Objective
+from pinograsp.objects import load_object
+from pinograsp.quality import ferrari_canny
+from pinograsp.resources import best_known_dir
+
+
+@pytest.fixture(scope="module")
+def box(dlr):
+    obj = load_object("parallelepiped")
+    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
+    yield ev
+    ev.close()
+
+
+def test_a_feasible_grasps_hand_free_epsilon_is_its_epsilon(box):
+    """The best-known box grasp: its contacts alone score the epsilon its full evaluation has."""
+    ref = json.loads((best_known_dir() / "dlr_hit2__parallelepiped.json").read_text())
+    x = np.array(ref["feasible"]["x"])
+    n = box.n_fingers * box.dim
+    assert hand_free_epsilons(box, x[None, :n])[0] == pytest.approx(box.evaluate(x).epsilon, 1e-12)
+
+
+def test_hand_free_epsilons_against_qhull_and_without_force_closure(box):
+    rng = np.random.default_rng(4)
+    C = rng.uniform(box.lower[:10], box.upper[:10], (6, 10))
+    eps = hand_free_epsilons(box, C)
+    for c, e in zip(C, eps, strict=True):
+        s = box.chart.map(c.reshape(5, 2))
+        by_hand = ferrari_canny(s.points, s.normals, 0.4, 8, box.torque_scale)
+        assert e == pytest.approx(max(by_hand, 0.0), abs=1e-7)
+    # every contact on one face: no force closure
+    near, _ = box.object.closest_points(np.array([[0.03, y, z] for y, z in
+                                                  [(0, 0), (0.01, 0), (0, 0.02), (-0.01, 0), (0, -0.02)]]))
+    one_face = box.chart.inverse(near.points, near.faces).ravel()
+    assert hand_free_epsilons(box, one_face[None])[0] == 0.0
+
+
+def test_the_climbed_sets_are_sorted_better_than_their_starts_and_deterministic(box):
+    a = best_contact_sets(box, np.random.default_rng(7), sets=2, samples=50, evaluations=300)
+    b = best_contact_sets(box, np.random.default_rng(7), sets=2, samples=50, evaluations=300)
+    assert [s.epsilon for s in a] == [s.epsilon for s in b]
+    assert all(np.array_equal(p.coords, q.coords) for p, q in zip(a, b, strict=True))
+    assert a[0].epsilon >= a[1].epsilon > 0
+    for s in a:  # the recorded epsilon and points are the coordinates'
+        assert hand_free_epsilons(box, s.coords.ravel()[None])[0] == pytest.approx(s.epsilon, 1e-12)
+        assert np.array_equal(box.chart.map(s.coords).points, s.points)
+    from pinograsp.seed import surface_samples
+
+    starts = surface_samples(box, np.random.default_rng(7), 250).reshape(50, 10)
+    assert a[0].epsilon > hand_free_epsilons(box, starts).max()  # the climb gained
