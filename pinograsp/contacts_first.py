@@ -17,8 +17,10 @@ topology of the best grasps known (``docs/best_known.md``). This start goes the 
    for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
 
 No step costs an exact evaluation; the hand-free epsilons and fit costs are cheap (no collision
-checks beyond the link samples, no squeeze). ``docs/evaluation.md`` ("Seed grasps") has the
-defaults and what they cost.
+checks beyond the link samples, no squeeze), but there are many of them: about 11 s (box) and
+15 s (duck) on one core with the defaults, for the DLR/HIT II. The fits need the hand's closed-form
+IK (a hand with numeric IK is refused with a clear error). ``docs/evaluation.md`` ("Seed
+grasps") has the defaults.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
 from .palm_fit import PalmFitter
@@ -65,12 +68,12 @@ def contacts_first_candidates(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
     sets: int = 4,
-    assignments: int = 6,
+    assignments: int = 4,
     max_palm_offset: float | None = None,
     screen_rotations: int = 2000,
-    fit_evaluations: int = 1000,
+    fit_evaluations: int = 500,
     pulls: tuple[float, ...] = (0.0, 0.25),
-    hand_free_evaluations: int = 2500,
+    hand_free_evaluations: int = 1500,
 ) -> list[ContactsFirstCandidate]:
     """The contacts-first candidates (module docstring), lowest fit cost first.
 
@@ -88,6 +91,13 @@ def contacts_first_candidates(
             towards their centroid (:func:`pulled`).
         hand_free_evaluations: hand-free evaluations of each set's climb.
     """
+    hand = evaluator.hand
+    if hand.ik_kind != "dlr_analytic":
+        raise PinograspError(
+            f"seed_grasp.method contacts_first fits palm poses with about a hundred thousand IK "
+            f"solves a run, which needs the closed-form IK (ik kind dlr_analytic); {hand.name}'s "
+            f"is {hand.ik_kind}: use seed_grasp.method approach (--set seed_grasp.method=approach)"
+        )
     fitter = PalmFitter(evaluator, max_palm_offset)
     out = []
     for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations):

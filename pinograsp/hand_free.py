@@ -12,7 +12,6 @@ opposite faces, where the best grasp known (epsilon 0.305) has them (``docs/best
 ``evaluations`` hand-free evaluations, the results sorted by epsilon. Epsilon is the run's: its
 contact model, its torque scale, its solver and force-closure rule
 (:meth:`~pinograsp.evaluation.GraspEvaluator.force_closure_epsilons`); 0 without force closure.
-Contacts on a chart's removed face score 0 (a run cannot reach them).
 """
 
 from __future__ import annotations
@@ -43,7 +42,7 @@ class ContactSet:
 
 def hand_free_epsilons(evaluator: GraspEvaluator, C: np.ndarray) -> np.ndarray:
     """Epsilon (N,) of contact sets given as chart coordinates C (N, F·dim); 0 without force
-    closure or with a contact on the chart's removed face."""
+    closure (a chart maps no coordinates onto a face it removes)."""
     C = np.atleast_2d(np.asarray(C, float))
     n, F = len(C), evaluator.n_fingers
     surface = evaluator.chart.map(C.reshape(n * F, evaluator.dim))
@@ -51,9 +50,6 @@ def hand_free_epsilons(evaluator: GraspEvaluator, C: np.ndarray) -> np.ndarray:
         surface.points, surface.normals, evaluator.torque_scale
     ).reshape(n, -1, 6)
     eps, _ = evaluator.force_closure_epsilons(W)
-    removed = getattr(evaluator.chart, "removed_face", None)
-    if removed is not None:
-        eps[np.any(surface.faces.reshape(n, F) == removed, axis=1)] = 0.0
     return eps
 
 

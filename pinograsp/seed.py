@@ -40,7 +40,7 @@ SEED_DEFAULTS = {
     "combinations_per_pose": 8,
     "census_poses": 2000,
     "contact_sets": 4,
-    "assignments": 6,
+    "assignments": 4,
 }
 
 

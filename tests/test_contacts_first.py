@@ -98,3 +98,15 @@ def test_the_start_rule(box, monkeypatch):
         assert seed.evaluations == approach.evaluations + len(given) + 1
         assert seed.result.quality == box.evaluate(seed.x).quality
     assert better is not None, "no nudged candidate beat the approach seed: the feasible case untested"
+
+
+def test_a_hand_without_closed_form_ik_is_refused(allegro_right):
+    from pinograsp.errors import PinograspError
+
+    obj = load_object("parallelepiped")
+    ev = GraspEvaluator(allegro_right, obj, make_chart("direction", obj), Objective("weighted"))
+    try:
+        with pytest.raises(PinograspError, match="seed_grasp.method approach"):
+            contacts_first_candidates(ev, np.random.default_rng(0), **SMALL)
+    finally:
+        ev.close()

@@ -654,3 +654,23 @@ def test_the_census_is_bounded_by_the_grasp_centred_palm_cube(tmp_path, monkeypa
                    f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"census_poses": 50, "max_palm_offset": bound}
+
+
+@pytest.mark.parametrize("coordinates, bound", [("grasp_centre", 0.07), ("object", None)])
+def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch, coordinates,
+                                                          bound):
+    import pinograsp.seed as seed_module
+
+    seen = {}
+
+    def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset):
+        seen.update(contact_sets=contact_sets, assignments=assignments,
+                    max_palm_offset=max_palm_offset)
+        return seed_module.approach_seed_grasp(evaluator, rng, max_poses)  # the search's cost
+
+    monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy)
+    assert run_set(CONFIGS / "default.yaml", tmp_path / "o", "seed_grasp.method=contacts_first",
+                   "seed_grasp.contact_sets=2", "seed_grasp.assignments=3",
+                   "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
+                   "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
+    assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound}

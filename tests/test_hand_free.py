@@ -60,3 +60,4 @@ def test_the_climbed_sets_are_sorted_better_than_their_starts_and_deterministic(
 
     starts = surface_samples(box, np.random.default_rng(7), 250).reshape(50, 10)
     assert a[0].epsilon > hand_free_epsilons(box, starts).max()  # the climb gained
+
