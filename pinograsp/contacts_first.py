@@ -141,7 +141,8 @@ def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, 
     out = []
     for a in np.argsort(screened, kind="stable")[:assignments]:
         perm = [int(i) for i in perms[a]]
-        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, rotvec=rotvecs[a])
+        start = np.concatenate([np.zeros(3), rotvecs[a]])
+        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, start=start)
         palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
         x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,
                     evaluator.upper)

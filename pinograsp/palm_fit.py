@@ -279,18 +279,19 @@ class PalmFitter:
         evaluations: int = 1000,
         links: bool = True,
         popsize: int = 24,
-        rotvec: np.ndarray | None = None,
+        start: np.ndarray | None = None,
     ) -> PalmFit:
         """The best palm pose for ``targets`` (F, 3) of ``starts`` CMA-ES climbs of
-        ``evaluations`` cost evaluations each, at offset 0 from ``rotvec`` (3,) (the first
-        climb, if given) or random rotations."""
+        ``evaluations`` cost evaluations each: the first from ``start`` (6,) (grasp-centred pose
+        coordinates, :meth:`poses`) if given, the others from random rotations at offset 0."""
         import cma
 
         best: tuple[float, np.ndarray, np.ndarray] | None = None
         for k in range(starts):
-            w = rotvec if k == 0 and rotvec is not None else Rotation.random(
-                random_state=rng).as_rotvec()
-            y0 = np.concatenate([np.zeros(3), w])
+            if k == 0 and start is not None:
+                y0 = np.asarray(start, dtype=float)
+            else:
+                y0 = np.concatenate([np.zeros(3), Rotation.random(random_state=rng).as_rotvec()])
             options = {
                 "popsize": popsize, "verbose": -9, "maxfevals": evaluations,
                 "seed": int(rng.integers(1, 2**31 - 1)), "CMA_stds": [0.05] * 3 + [1.0] * 3,

@@ -45,8 +45,10 @@ def test_candidates_are_the_sets_contacts_assigned_to_the_fingers(box):
 
 
 def test_a_pulled_set_moves_each_contact_a_quarter_of_the_way_in_its_tangent_plane(box):
-    pts = np.array([[0.0225, 0.02, 0.04], [0.0225, -0.02, -0.04], [-0.0225, 0.0, 0.04],
-                    [-0.0225, 0.02, -0.04], [0.0225, 0.0, 0.0]])
+    # four on -x, one on +x near the +y edge: pulled straight at the centroid (not along its
+    # face) that one would end nearer the +y face than its own
+    pts = np.array([[0.0225, 0.024, 0.0], [-0.0225, 0.0, 0.04], [-0.0225, -0.01, -0.04],
+                    [-0.0225, 0.01, 0.02], [-0.0225, -0.02, -0.02]])
     near, _ = box.object.closest_points(pts)
     s = ContactSet(0.1, box.chart.inverse(near.points, near.faces), near.points, near.normals)
     p = pulled(box, s, 0.25)

@@ -103,7 +103,8 @@ def test_the_fit_reaches_the_reference_contacts(box, reference):
     fitter = PalmFitter(box, max_offset=0.1)
     rng = np.random.default_rng(3)
     _, rotvecs = fitter.screen(targets, np.arange(5)[None], rng)
-    fit = fitter.fit(targets, rng, starts=2, evaluations=1000, rotvec=rotvecs[0])
+    fit = fitter.fit(targets, rng, starts=2, evaluations=1000,
+                     start=np.concatenate([np.zeros(3), rotvecs[0]]))
     assert np.all(fit.residual == 0)
     t = result.palm.position
     R = result.palm.rotation
@@ -126,3 +127,23 @@ def test_an_offset_outside_the_search_cube_costs(box, reference):
     bounded = fitter.cost(targets, Y)[0]
     assert bounded[0] == pytest.approx(free[0], abs=1e-15)
     assert bounded[1] == pytest.approx(free[1] + COST_PER_M2 * 0.005**2, rel=1e-12)
+
+
+def test_a_fit_climbs_from_its_start(box, reference):
+    """One generation from the pose a long fit found stays beside it (a climb from a random
+    rotation would not)."""
+    _, targets, _ = reference
+    fitter = PalmFitter(box, max_offset=0.1)
+    rng = np.random.default_rng(8)
+    _, rotvecs = fitter.screen(targets, np.arange(5)[None], rng, rotations=200)
+    long = fitter.fit(targets, rng, starts=1, evaluations=1000,
+                      start=np.concatenate([np.zeros(3), rotvecs[0]]))
+    R = Rotation.from_rotvec(long.rotvec).as_matrix()
+    start = np.concatenate([long.position - targets.mean(axis=0) + R @ fitter.mid_tip_centroid,
+                            long.rotvec])
+    assert fitter.cost(targets, start[None])[0][0] == pytest.approx(long.cost, rel=1e-9)
+    for seed in range(3):
+        again = fitter.fit(targets, np.random.default_rng(seed), starts=1, evaluations=24,
+                           start=start)
+        assert np.linalg.norm(again.position - long.position) < 0.05
+        assert again.cost < 100 * long.cost + 0.01
