@@ -275,6 +275,14 @@ class SeedGraspConfig(ConfigSection):
                               "hand-free contact sets (pinograsp.hand_free)")
     assignments: int = Field(SEED_DEFAULTS["assignments"], ge=1, description="contacts_first: "
                              "finger assignments of each set given a full palm fit")
+    hand_free_evaluations: int = Field(
+        SEED_DEFAULTS["hand_free_evaluations"], ge=1, description="contacts_first: hand-free "
+        "epsilon evaluations of each contact set's climb"
+    )
+    fit_evaluations: int = Field(
+        SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
+        "each of a palm fit's two climbs"
+    )
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
     start: str | None = Field(

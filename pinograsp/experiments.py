@@ -249,6 +249,8 @@ def _run_stages(
                     census_poses=config.seed_grasp.census_poses,
                     contact_sets=config.seed_grasp.contact_sets,
                     assignments=config.seed_grasp.assignments,
+                    hand_free_evaluations=config.seed_grasp.hand_free_evaluations,
+                    fit_evaluations=config.seed_grasp.fit_evaluations,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

@@ -41,6 +41,8 @@ SEED_DEFAULTS = {
     "census_poses": 2000,
     "contact_sets": 4,
     "assignments": 4,
+    "hand_free_evaluations": 1500,
+    "fit_evaluations": 500,
 }
 
 
@@ -146,6 +148,8 @@ def find_seed_grasp(
     max_palm_offset: float | None = None,
     contact_sets: int = SEED_DEFAULTS["contact_sets"],
     assignments: int = SEED_DEFAULTS["assignments"],
+    hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
+    fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -168,8 +172,9 @@ def find_seed_grasp(
             fingertip); by default every reachable sample is a candidate.
         census_poses, max_palm_offset: ``census``'s palm poses and the palm offset bound
             (``census``, ``contacts_first``).
-        contact_sets, assignments: ``contacts_first``'s hand-free contact sets and finger
-            assignments fitted per set.
+        contact_sets, assignments, hand_free_evaluations, fit_evaluations:
+            ``contacts_first``'s hand-free contact sets, finger assignments fitted per set, and
+            the cost evaluations of a set's hand-free climb and of each of a fit's two climbs.
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -180,7 +185,8 @@ def find_seed_grasp(
         return census_seed_grasp(evaluator, rng, max_poses, census_poses, max_palm_offset)
     if method == "contacts_first":
         return contacts_first_seed_grasp(
-            evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset
+            evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
+            hand_free_evaluations, fit_evaluations,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -287,6 +293,8 @@ def contacts_first_seed_grasp(
     contact_sets: int = SEED_DEFAULTS["contact_sets"],
     assignments: int = SEED_DEFAULTS["assignments"],
     max_palm_offset: float | None = None,
+    hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
+    fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -303,7 +311,8 @@ def contacts_first_seed_grasp(
 
     approach = approach_seed_grasp(evaluator, rng, max_poses)
     candidates = contacts_first_candidates(
-        evaluator, rng, contact_sets, assignments, max_palm_offset
+        evaluator, rng, contact_sets, assignments, max_palm_offset,
+        fit_evaluations=fit_evaluations, hand_free_evaluations=hand_free_evaluations,
     )
     if not candidates:
         return approach

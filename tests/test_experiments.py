@@ -663,14 +663,18 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
 
     seen = {}
 
-    def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset):
+    def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
+            hand_free_evaluations, fit_evaluations):
         seen.update(contact_sets=contact_sets, assignments=assignments,
-                    max_palm_offset=max_palm_offset)
+                    max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
+                    fit=fit_evaluations)
         return seed_module.approach_seed_grasp(evaluator, rng, max_poses)  # the search's cost
 
     monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy)
     assert run_set(CONFIGS / "default.yaml", tmp_path / "o", "seed_grasp.method=contacts_first",
                    "seed_grasp.contact_sets=2", "seed_grasp.assignments=3",
+                   "seed_grasp.hand_free_evaluations=99", "seed_grasp.fit_evaluations=77",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
-    assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound}
+    assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
+                    "hand_free": 99, "fit": 77}
