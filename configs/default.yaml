@@ -1,7 +1,7 @@
 # pinograsp's defaults: the DLR/HIT II hand, the low-distortion chart (direction where the object
 # is star-shaped about its COM, else projection), the isotropy-rewarding objective, and CMA-ES
-# (cma, IPOP restarts) from the approach seed grasp: better than the paper's PSO at the same 10,000
-# evaluations on both paper objects (p = 0.002, every final grasp holding; docs/best_known.md),
+# (cma, IPOP restarts) from the contacts-first seed grasp: better than the paper's PSO at the same 10,000
+# evaluations on both paper objects (p = 2e-6, docs/best_known.md),
 # moving the palm relative to the grasp centre (palm_coordinates; better on the duck, p = 0.006).
 # Point it at your own mesh:  pinograsp run configs/default.yaml --set object.path=my.stl --set object.scale=0.001
 name: default
@@ -11,7 +11,13 @@ object: {name: parallelepiped}
 chart: {kind: auto}
 contact: {mu: 0.4, num_edges: 8, torque_scale: null}
 objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
-optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.02,
+# the search starts from the best hand-free contacts with a palm fitted to reach them
+# (pinograsp/contacts_first.py, the approach seed its fallback), with a step small enough to move
+# corner contacts without losing them (cma_sigma 0.005): over 20 validated seeds, box median
+# 0.2182 -> 0.2709 (p = 0.12), duck 0.1932 -> 0.2125 (p = 0.002; docs/best_known.md "Contacts
+# first"); the seed search takes about 11-15 s more (one core)
+seed_grasp: {method: contacts_first}
+optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,
             palm_coordinates: grasp_centre}
 # an unreachable candidate is scored by every check at the IK's closest configuration, not by its
 # reach shortfall alone (docs/evaluation.md; box median 0.1897 -> 0.2182 over 20 seeds, p = 0.03)

@@ -445,7 +445,9 @@ def test_a_run_returns_its_k_best_distinct_grasps(tmp_path):
     """output.grasps = 4: result.json's grasps are feasible, ranked, pairwise distinct (contacts
     or palm apart), each with its plan; grasps.json lists them as rank1 ... rankk."""
     out = tmp_path / "k"
+    # the approach seed and a wide first step: 2,000 evaluations spread over several grasps
     code = run_set(CONFIGS / "default.yaml", out, "seed=0", "optimizer.max_evaluations=2000",
+                   "seed_grasp.method=approach", "optimizer.cma_sigma=0.02",
                    "output.grasps=4", "output.figures=false", "validation.enabled=false")
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -474,6 +476,7 @@ def test_a_short_default_run_with_each_allegro_hand(tmp_path, hand):
         CONFIGS / "default.yaml",
         out,
         f"hand.name={hand}",
+        "seed_grasp.method=approach",  # contacts_first needs the closed-form IK
         "optimizer.max_evaluations=84",
         "output.figures=false",
         "validation.candidates=1",
@@ -593,10 +596,12 @@ def test_cmaes_race_splits_the_budget_and_gives_the_rest_to_the_leader(tmp_path)
 
 
 def test_the_ranked_grasps_hold_the_final_grasp_when_the_search_found_nothing_better(tmp_path):
-    """Seed 3 of the default: no candidate of the first 84 evaluations is feasible, so the final
-    grasp is the seed grasp; the run's ranked grasps (output.grasps) still start with it."""
+    """Seed 3 of the default from the approach seed with a wide first step: no candidate of the
+    first 84 evaluations is feasible, so the final grasp is the seed grasp; the run's ranked
+    grasps (output.grasps) still start with it."""
     out = tmp_path / "r"
     assert run_set(CONFIGS / "default.yaml", out, "seed=3", "optimizer.max_evaluations=84",
+                   "seed_grasp.method=approach", "optimizer.cma_sigma=0.02",
                    "output.grasps=3", "output.figures=false", "validation.enabled=false") == 0
     r = json.loads((out / "result.json").read_text())
     assert r["final"]["x"] == r["initial"]["x"]  # the search did not beat the seed

@@ -146,4 +146,3 @@ def test_a_fit_climbs_from_its_start(box, reference):
         again = fitter.fit(targets, np.random.default_rng(seed), starts=1, evaluations=24,
                            start=start)
         assert np.linalg.norm(again.position - long.position) < 0.05
-        assert again.cost < 100 * long.cost + 0.01

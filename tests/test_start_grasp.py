@@ -27,9 +27,11 @@ def run_set(out: Path, *assignments: str) -> int:
 
 @pytest.fixture(scope="module")
 def first_run(tmp_path_factory) -> Path:
-    """A short default run on the box (its result.json is the start of the tests below)."""
+    """A short default run on the box (its result.json is the start of the tests below), from the
+    approach seed with a wide first step so that 210 evaluations find several distinct grasps."""
     out = tmp_path_factory.mktemp("first")
-    assert run_set(out, "seed=0", "output.grasps=3", "optimizer.max_evaluations=210") == 0
+    assert run_set(out, "seed=0", "output.grasps=3", "optimizer.max_evaluations=210",
+                   "seed_grasp.method=approach", "optimizer.cma_sigma=0.02") == 0
     return out
 
 
