@@ -300,12 +300,13 @@ def contacts_first_seed_grasp(
     fallback.
 
     The approach seed comes first (``max_poses`` approaches; it raises as
-    :func:`approach_seed_grasp` does); then the ``contact_sets`` x ``assignments`` candidates
-    are scored by the full evaluator in one batch. The best of them is the start when it is
-    feasible and scores above the approach seed, or when it is infeasible by at most
-    :data:`REPAIRABLE_VIOLATION` in all (the search walks it to feasibility, the approach seed
-    its fallback as the census's start has); otherwise the approach seed is the start. Evaluations: the approach seed's, the candidates'
-    and one for the start's explanation.
+    :func:`approach_seed_grasp` does); then the candidates (``contact_sets`` x 2 pulls x
+    ``assignments``) are scored by the full evaluator in one batch. The best of them is the
+    start when it is feasible and scores above the approach seed, or when it is infeasible by
+    at most :data:`REPAIRABLE_VIOLATION` in all (the search walks it to feasibility, the
+    approach seed its fallback as the census's start has); otherwise the approach seed is the
+    start. Evaluations: the approach seed's, the candidates' and one for the start's
+    explanation.
     """
     from .contacts_first import contacts_first_candidates
 
