@@ -13,7 +13,8 @@ topology of the best grasps known (``docs/best_known.md``). This start goes the 
    rotations); the
    ``assignments`` best are fitted again with the links kept out of the object and apart (two
    climbs: from the screening's rotation and from a random one);
-3. the resulting ``sets`` × ``assignments`` candidates are returned ordered by their fit's cost
+3. the resulting ``sets`` × ``pulls`` × ``assignments`` candidates (each set as found and pulled
+   in, :func:`pulled`) are returned ordered by their fit's cost
    for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
 
 No step costs an exact evaluation; the hand-free epsilons and fit costs are cheap (no collision
@@ -35,6 +36,7 @@ from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
 from .palm_fit import PalmFitter
+from .seed import SEED_DEFAULTS
 from .spatial import PalmPose
 
 #: the most finger assignments screened per contact set (beyond F!, a random sample)
@@ -67,13 +69,13 @@ def _assignments(F: int, rng: np.random.Generator) -> list[tuple[int, ...]]:
 def contacts_first_candidates(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
-    sets: int = 4,
-    assignments: int = 4,
+    sets: int = SEED_DEFAULTS["contact_sets"],
+    assignments: int = SEED_DEFAULTS["assignments"],
     max_palm_offset: float | None = None,
     screen_rotations: int = 2000,
-    fit_evaluations: int = 500,
+    fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
     pulls: tuple[float, ...] = (0.0, 0.25),
-    hand_free_evaluations: int = 1500,
+    hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
 ) -> list[ContactsFirstCandidate]:
     """The contacts-first candidates (module docstring), lowest fit cost first.
 

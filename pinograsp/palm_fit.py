@@ -1,14 +1,15 @@
 """A palm pose whose fingers reach given contacts, found without exact evaluations.
 
-Given fingertip-centre targets c_i = p_i + r n_i (object frame, one per finger), :func:`fit_palm`
-searches the palm pose (CMA-ES, ``cma``, over 6 coordinates) that minimises a cheap cost:
+Given fingertip-centre targets c_i = p_i + r n_i (object frame, one per finger),
+:meth:`PalmFitter.fit` searches the palm pose (CMA-ES, ``cma``, over 6 coordinates) that minimises a cheap cost:
 
 - **reach**: the hand's IK residual [m] of each finger (:meth:`~pinograsp.hands.Hand.ik`, the
   closed form for the DLR/HIT II), squared, summed;
 - **links** (``links=True``): points sampled on every link that is not a fingertip sphere
   (:class:`LinkSamples`: along each capsule's axis, the corners, edge and face centres of a box,
   a sphere's centre, the corners of another shape's bounding box) must stay a capsule's radius
-  plus 1 mm outside the object (:meth:`~pinograsp.objects.MeshObject.signed_distance`), and
+  plus 1 mm outside the object (its signed distance interpolated on a grid, :class:`DistanceGrid`),
+  and
   samples of different fingers a sum of radii plus 1 mm apart; the shortfalls [m], squared,
   summed. The distal link's half nearest the fingertip is left out: it sits beside the contact;
 - **comfort**: 0.01 × the mean squared joint excursion from mid-range, relative to half the
@@ -181,7 +182,7 @@ class LinkSamples:
 
 @dataclass(frozen=True)
 class PalmFit:
-    """:func:`fit_palm`'s result.
+    """:meth:`PalmFitter.fit`'s result.
 
     Attributes:
         cost: the cost at the pose (module docstring).
