@@ -18,7 +18,7 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # first"); the seed search takes about 11-15 s more (one core)
 seed_grasp: {method: contacts_first}
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,
-            palm_coordinates: grasp_centre}
+            palm_coordinates: grasp_centre, fallback_after: 1500}
 # an unreachable candidate is scored by every check at the IK's closest configuration, not by its
 # reach shortfall alone (docs/evaluation.md; box median 0.1897 -> 0.2182 over 20 seeds, p = 0.03)
 feasibility: {check_unreachable: true}

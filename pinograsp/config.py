@@ -283,6 +283,17 @@ class SeedGraspConfig(ConfigSection):
         SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
         "each of a palm fit's two climbs"
     )
+    repairable_violation: float | None = Field(
+        SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
+        "largest total violation of an infeasible best candidate that is still the start (the "
+        "search repairs it, the approach seed its fallback); null: any"
+    )
+    alternatives: int = Field(
+        SEED_DEFAULTS["alternatives"], ge=0, description="contacts_first: further candidates "
+        "(other contact sets or finger assignments) an infeasible start's search starts again "
+        "from, one after the other while nothing is feasible (optimizer.fallback_after "
+        "evaluations each), before the approach seed"
+    )
     samples_per_pose: int = Field(SEED_DEFAULTS["samples_per_pose"], ge=1)
     combinations_per_pose: int = Field(SEED_DEFAULTS["combinations_per_pose"], ge=1)
     start: str | None = Field(
@@ -337,9 +348,9 @@ class OptimizerConfig(ConfigSection):
         0.1, gt=0, description="grasp_centre: [m] half-size of the palm offset's cube"
     )
     fallback_after: int = Field(
-        4000, ge=1, description="cmaes: with a fallback seed (seed_grasp.method census or "
-        "contacts_first), start "
-        "again from it when no candidate is feasible after this many evaluations"
+        4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "
+        "contacts_first), start again from the next when no candidate is feasible after this "
+        "many evaluations of the current one"
     )
     race_starts: int = Field(
         2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"

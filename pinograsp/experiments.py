@@ -251,6 +251,8 @@ def _run_stages(
                     assignments=config.seed_grasp.assignments,
                     hand_free_evaluations=config.seed_grasp.hand_free_evaluations,
                     fit_evaluations=config.seed_grasp.fit_evaluations,
+                    repairable_violation=config.seed_grasp.repairable_violation,
+                    alternatives=config.seed_grasp.alternatives,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"
@@ -304,7 +306,7 @@ def _run_stages(
             ev.upper,
             objective,
             budget=config.optimizer.max_evaluations,
-            seeds=seed.x[None] if seed.fallback is None else np.stack([seed.x, seed.fallback]),
+            seeds=seed.seeds(),
             label=config.name,
             on_iteration=checkpoint,
             evaluator=ev,

@@ -43,11 +43,13 @@ SEED_DEFAULTS = {
     "assignments": 4,
     "hand_free_evaluations": 1500,
     "fit_evaluations": 500,
+    # [m] the largest total violation of a contacts-first start the search is left to repair
+    # (None: any, the approach seed its fallback; session 13 had 2 mm, docs/best_known.md)
+    "repairable_violation": None,
+    # contacts_first: further candidates (other sets or assignments) an infeasible start's search
+    # falls back on, one after the other, before the approach seed
+    "alternatives": 2,
 }
-
-
-#: [m] the largest total violation of a contacts-first start the search is left to repair
-REPAIRABLE_VIOLATION = 2e-3
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -72,6 +74,17 @@ class SeedResult:
     evaluations: int
     poses_tried: int
     fallback: np.ndarray | None = None  # census: the feasible approach seed, if x finds nothing
+    #: (k, n) contacts_first: further starts to try, in order, before the fallback
+    alternatives: np.ndarray | None = None
+
+    def seeds(self) -> np.ndarray:
+        """(s, n) the search's seeds: the start, the alternatives, the fallback."""
+        rows = [self.x[None]]
+        if self.alternatives is not None:
+            rows.append(self.alternatives)
+        if self.fallback is not None:
+            rows.append(self.fallback[None])
+        return np.vstack(rows)
 
 
 def surface_samples(evaluator: GraspEvaluator, rng: np.random.Generator, n: int):
@@ -150,6 +163,8 @@ def find_seed_grasp(
     assignments: int = SEED_DEFAULTS["assignments"],
     hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
     fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
+    repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
+    alternatives: int = SEED_DEFAULTS["alternatives"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -175,6 +190,10 @@ def find_seed_grasp(
         contact_sets, assignments, hand_free_evaluations, fit_evaluations:
             ``contacts_first``'s hand-free contact sets, finger assignments fitted per set, and
             the cost evaluations of a set's hand-free climb and of each of a fit's two climbs.
+        repairable_violation: [m] ``contacts_first``: the largest total violation of an
+            infeasible start (None: any).
+        alternatives: ``contacts_first``: the further candidates an infeasible start's search
+            falls back on before the approach seed.
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -186,7 +205,7 @@ def find_seed_grasp(
     if method == "contacts_first":
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
-            hand_free_evaluations, fit_evaluations,
+            hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -295,6 +314,8 @@ def contacts_first_seed_grasp(
     max_palm_offset: float | None = None,
     hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
     fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
+    repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
+    alternatives: int = SEED_DEFAULTS["alternatives"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -302,10 +323,16 @@ def contacts_first_seed_grasp(
     The approach seed comes first (``max_poses`` approaches; it raises as
     :func:`approach_seed_grasp` does); then the candidates (``contact_sets`` x 2 pulls x
     ``assignments``) are scored by the full evaluator in one batch. The best of them is the
-    start when it is feasible and scores above the approach seed, or when it is infeasible by
-    at most :data:`REPAIRABLE_VIOLATION` in all (the search walks it to feasibility, the
-    approach seed its fallback as the census's start has); otherwise the approach seed is the
-    start. Evaluations: the approach seed's, the candidates' and one for the start's
+    start when it is feasible and scores above the approach seed, or when it is infeasible (by
+    at most ``repairable_violation`` in all, if given): the search walks it to feasibility, the
+    approach seed its fallback as the census's start has. An infeasible start also carries up to
+    ``alternatives`` further candidates, the best-scored of other contact sets or finger
+    assignments: while nothing is feasible, the search starts again from each in turn and then
+    from the approach seed, ``optimizer.fallback_after`` evaluations each
+    (:class:`~pinograsp.methods.cmaes.CmaesSearch`). Otherwise the approach seed is the start.
+    On the box most runs' best candidates are infeasible by more than the 2 mm session 13
+    allowed, and the search repairs them (``docs/best_known.md``, "Infeasible contacts-first
+    starts"). Evaluations: the approach seed's, the candidates' and one for the start's
     explanation.
     """
     from .contacts_first import contacts_first_candidates
@@ -323,13 +350,32 @@ def contacts_first_seed_grasp(
     result = evaluator.evaluate(X[k])
     evaluations = approach.evaluations + len(X) + 1
     if (result.feasible and result.quality > approach.result.quality) or (
-        not result.feasible and result.violation <= REPAIRABLE_VIOLATION
+        not result.feasible
+        and (repairable_violation is None or result.violation <= repairable_violation)
     ):
+        if result.feasible:
+            return SeedResult(X[k], result, evaluations, approach.poses_tried)
         return SeedResult(
-            X[k], result, evaluations, approach.poses_tried,
-            fallback=None if result.feasible else approach.x,
+            X[k], result, evaluations, approach.poses_tried, fallback=approach.x,
+            alternatives=_alternatives(candidates, batch.quality, k, alternatives),
         )
     return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried)
+
+
+def _alternatives(candidates, quality: np.ndarray, start: int, count: int) -> np.ndarray | None:
+    """(<= count, n) the best-scored candidates of contact sets or finger assignments other than
+    the start's and each other's (a set's pulled twin is the same one), best first; None if
+    there are none."""
+    taken = {(candidates[start].epsilon, candidates[start].assignment)}
+    rows = []
+    for i in np.argsort(-quality, kind="stable"):
+        if len(rows) == count:
+            break
+        key = (candidates[i].epsilon, candidates[i].assignment)
+        if key not in taken:
+            taken.add(key)
+            rows.append(candidates[i].x)
+    return np.stack(rows) if rows else None
 
 
 def _no_seed(evaluator: GraspEvaluator, best, tried: str, evaluations: int) -> NoFeasibleGraspError:

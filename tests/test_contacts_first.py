@@ -12,7 +12,9 @@ from pinograsp.evaluation import GraspEvaluator
 from pinograsp.hand_free import ContactSet, best_contact_sets
 from pinograsp.objectives import Objective
 from pinograsp.objects import load_object
-from pinograsp.seed import REPAIRABLE_VIOLATION, approach_seed_grasp, contacts_first_seed_grasp
+from pinograsp.seed import approach_seed_grasp, contacts_first_seed_grasp
+
+REPAIRABLE = 2e-3  # [m] session 13's bound on an infeasible start's violation
 
 SMALL = {"sets": 1, "assignments": 2, "screen_rotations": 200, "fit_evaluations": 240,
          "hand_free_evaluations": 300}
@@ -67,32 +69,37 @@ def _candidate(x):
 
 def test_the_start_rule(box, monkeypatch):
     """The best candidate is the start when it is feasible and above the approach seed, or
-    infeasible by at most REPAIRABLE_VIOLATION (then the approach seed is its fallback); else
-    the approach seed is the start."""
+    infeasible (by at most repairable_violation when one is given; then the approach seed is its
+    fallback); else the approach seed is the start."""
     import pinograsp.contacts_first as cf
 
     approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
     rng = np.random.default_rng(11)
-    near = None  # a feasible-looking candidate nudged until it is a little infeasible
     X = approach.x + rng.normal(0, 1e-3, (400, len(approach.x))) * (box.upper - box.lower)
     X = np.clip(X, box.lower, box.upper)
     results = box.evaluate_many(X)
     near = next(x for x, r in zip(X, results, strict=True)
-                if not r.feasible and 0 < r.violation <= REPAIRABLE_VIOLATION)
+                if not r.feasible and 0 < r.violation <= REPAIRABLE)
     far = next(x for x, r in zip(X, results, strict=True)
-               if not r.feasible and r.violation > REPAIRABLE_VIOLATION)
+               if not r.feasible and r.violation > REPAIRABLE)
     better = next((x for x, r in zip(X, results, strict=True)
                    if r.feasible and r.quality > approach.result.quality), None)
     worse = next(x for x, r in zip(X, results, strict=True)
                  if r.feasible and r.quality < approach.result.quality)
-    cases = [([near, far], near, approach.x), ([far], approach.x, None),
-             ([worse], approach.x, None)]
+    best_infeasible = max((near, far), key=lambda x: box.evaluate(x).quality)
+    cases = [  # (candidates, repairable_violation, start, fallback)
+        ([near, far], REPAIRABLE, near, approach.x), ([far], REPAIRABLE, approach.x, None),
+        ([near, far], None, best_infeasible, approach.x), ([far], None, far, approach.x),
+        ([worse], REPAIRABLE, approach.x, None), ([worse], None, approach.x, None),
+    ]
     if better is not None:
-        cases.append(([far, better, near], better, None))
-    for given, start, fallback in cases:
+        cases += [([far, better, near], REPAIRABLE, better, None),
+                  ([far, better, near], None, better, None)]
+    for given, repairable, start, fallback in cases:
         monkeypatch.setattr(cf, "contacts_first_candidates",
                             lambda *a, given=given, **k: [_candidate(x) for x in given])
-        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600)
+        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600,
+                                         repairable_violation=repairable)
         assert np.array_equal(seed.x, start)
         assert (seed.fallback is None) == (fallback is None)
         if fallback is not None:
@@ -100,6 +107,37 @@ def test_the_start_rule(box, monkeypatch):
         assert seed.evaluations == approach.evaluations + len(given) + 1
         assert seed.result.quality == box.evaluate(seed.x).quality
     assert better is not None, "no nudged candidate beat the approach seed: the feasible case untested"
+
+
+def test_an_infeasible_start_carries_the_best_of_other_sets_and_assignments(box, monkeypatch):
+    """Behind an infeasible start: the best-scored candidates of other (set, assignment) pairs,
+    one each, best first, at most ``alternatives``; then the approach seed (SeedResult.seeds)."""
+    import pinograsp.contacts_first as cf
+
+    approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
+    rng = np.random.default_rng(11)
+    X = approach.x + rng.normal(0, 3e-3, (300, len(approach.x))) * (box.upper - box.lower)
+    X = np.clip(X, box.lower, box.upper)
+    batch = box.evaluate_batch(X)
+    X = X[~batch.feasible][:6]
+    q = box.evaluate_batch(X).quality
+    assert len(X) == 6 and len(set(q)) == 6
+    order = np.argsort(-q)
+    # (epsilon, assignment) keys: the best and the fourth best share one (a pulled twin)
+    keys = {order[0]: (0.3, (0, 1, 2, 3, 4)), order[3]: (0.3, (0, 1, 2, 3, 4)),
+            order[1]: (0.3, (1, 0, 2, 3, 4)), order[2]: (0.2, (0, 1, 2, 3, 4)),
+            order[4]: (0.2, (0, 1, 2, 3, 4)), order[5]: (0.1, (4, 3, 2, 1, 0))}
+    given = [ContactsFirstCandidate(X[i], *keys[i][:1], 0.0, keys[i][1]) for i in range(6)]
+    monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, **k: given)
+    for count, expected in [(0, []), (2, [1, 2]), (9, [1, 2, 5])]:
+        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, alternatives=count)
+        assert np.array_equal(seed.x, X[order[0]])
+        rows = [X[order[i]] for i in expected]
+        if rows:
+            assert np.array_equal(seed.alternatives, np.stack(rows))
+        else:
+            assert seed.alternatives is None
+        assert np.array_equal(seed.seeds(), np.stack([X[order[0]], *rows, approach.x]))
 
 
 def test_a_hand_without_closed_form_ik_is_refused(allegro_right):

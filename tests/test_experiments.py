@@ -669,17 +669,47 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
     seen = {}
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
-            hand_free_evaluations, fit_evaluations):
+            hand_free_evaluations, fit_evaluations, repairable_violation, alternatives):
         seen.update(contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
-                    fit=fit_evaluations)
+                    fit=fit_evaluations, repairable=repairable_violation,
+                    alternatives=alternatives)
         return seed_module.approach_seed_grasp(evaluator, rng, max_poses)  # the search's cost
 
     monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy)
     assert run_set(CONFIGS / "default.yaml", tmp_path / "o", "seed_grasp.method=contacts_first",
                    "seed_grasp.contact_sets=2", "seed_grasp.assignments=3",
                    "seed_grasp.hand_free_evaluations=99", "seed_grasp.fit_evaluations=77",
+                   "seed_grasp.repairable_violation=0.004", "seed_grasp.alternatives=5",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
-                    "hand_free": 99, "fit": 77}
+                    "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5}
+
+
+def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,
+                                                                            monkeypatch):
+    import pinograsp.experiments as experiments
+    import pinograsp.seed as seed_module
+
+    made = {}
+
+    def spy_seed(evaluator, rng, max_poses, *args):
+        approach = seed_module.approach_seed_grasp(evaluator, rng, max_poses)
+        others = np.stack([approach.x * 0.99, approach.x * 0.98])
+        made["seed"] = seed_module.SeedResult(approach.x * 0.97, approach.result, 1, 1,
+                                              fallback=approach.x, alternatives=others)
+        return made["seed"]
+
+    real_run_method = experiments.run_method
+
+    def spy_run_method(problem, settings, rng):
+        made["seeds"] = problem.seeds
+        return real_run_method(problem, settings, rng)
+
+    monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy_seed)
+    monkeypatch.setattr(experiments, "run_method", spy_run_method)
+    assert run_set(CONFIGS / "default.yaml", tmp_path / "o", "seed_grasp.method=contacts_first",
+                   "optimizer.max_evaluations=42", "validation.enabled=false") == 0
+    seed = made["seed"]
+    assert np.array_equal(made["seeds"], np.stack([seed.x, *seed.alternatives, seed.fallback]))

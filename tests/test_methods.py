@@ -251,3 +251,33 @@ def test_cmaes_falls_back_to_the_second_seed_when_nothing_is_feasible():
     assert not with_fallback.info["fell_back"]
     assert np.array_equal(with_fallback.x, alone.x)
     assert [h.best_quality for h in with_fallback.history] == [h.best_quality for h in alone.history]
+
+
+def test_cmaes_tries_its_fallback_seeds_in_order_until_one_finds_a_feasible_grasp():
+    from types import SimpleNamespace
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=900, swarm_size=10,
+                               fallback_after=200)
+    calls = []
+
+    def f(X):
+        calls.append(np.array(X))
+        return _cliff(X)
+
+    evaluator = SimpleNamespace(floor=0.0)
+    # two hopeless starts, then a feasible one, then one never reached
+    seeds = np.array([[-0.8, 0.0, 0.0], [-0.6, 0.5, 0.0], [0.6, 0.1, 0.1], [0.9, -0.9, 0.9]])
+    problem = BoxProblem(-np.ones(3), np.ones(3), f, budget=900, seeds=seeds, evaluator=evaluator)
+    result = run_method(problem, settings, np.random.default_rng(5))
+    assert result.info["fallbacks_used"] == 2 and result.quality > 0.9
+    assert result.evaluations == 900
+    spent = np.cumsum([0] + [len(X) for X in calls])[:-1]
+    for used, (start, end) in enumerate([(0, 200), (200, 400)]):
+        inside = np.vstack([X for X, n in zip(calls, spent, strict=True) if start <= n < end])
+        assert np.all(inside[:, 0] < 0.5), f"seed {used + 1} found something feasible"
+        first = calls[int(np.argmax(spent >= start))]
+        assert np.abs(first - seeds[used]).max() < 0.02 * 2 * 6, f"run {used + 1} not at its seed"
+    third = calls[int(np.argmax(spent >= 400))]
+    assert np.abs(third - seeds[2]).max() < 0.02 * 2 * 6  # the feasible seed's run
+    later = np.vstack([X for X, n in zip(calls, spent, strict=True) if n >= 600])
+    assert np.abs(later - seeds[3]).max(axis=1).min() > 0.2  # the last seed never started

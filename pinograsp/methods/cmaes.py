@@ -140,12 +140,13 @@ class CmaesSearch:
         self.status = "completed"
         self.es = None
         self.box = UnitBoxTransform(n)
-        # a second seed (the census's fallback, pinograsp.seed) to start again from when the
-        # first finds nothing feasible in fallback_after evaluations
-        self.fallback = None
+        # further seeds (the contacts-first alternatives, then the approach seed: pinograsp.seed)
+        # to start again from, one after the other, while nothing is feasible: each gets
+        # fallback_after evaluations
+        self.fallbacks = []
         if seeded and len(problem.seeds) > 1:
-            self.fallback = self._unit(problem.seeds[1])
-        self.fell_back = False
+            self.fallbacks = [self._unit(x) for x in problem.seeds[1:]]
+        self.fell_back, self.fallbacks_used = False, 0
 
     def _unit(self, x: np.ndarray) -> np.ndarray:
         """A candidate (n,) -> its search point in [0, 1]^n (unclipped)."""
@@ -156,14 +157,14 @@ class CmaesSearch:
         return (x - self.lower) / self.span
 
     def _fall_back(self) -> None:
-        """Decided once: with no feasible candidate yet, a new run (the first population) from
-        the fallback seed; else the fallback is dropped."""
+        """With no feasible candidate yet, a new run (the first population) from the next
+        fallback seed; with one, the fallbacks are dropped."""
         floor = getattr(self.problem.evaluator, "floor", None)
-        fallback, self.fallback = self.fallback, None
-        if fallback is None or floor is None or self.best_q >= floor:
+        if floor is None or self.best_q >= floor:
+            self.fallbacks = []
             return
-        self.fell_back = True
-        self.best_u = np.clip(fallback, 0.0, 1.0)
+        self.fell_back, self.fallbacks_used = True, self.fallbacks_used + 1
+        self.best_u = np.clip(self.fallbacks.pop(0), 0.0, 1.0)
         self.popsize = int(self.settings.swarm_size)
         self.es = None
 
@@ -184,6 +185,7 @@ class CmaesSearch:
             info={
                 "restarts": self.restarts,
                 "fell_back": self.fell_back,
+                "fallbacks_used": self.fallbacks_used,
                 "final_popsize": self.popsize,
                 "palm_coordinates": getattr(self.settings, "palm_coordinates", "object"),
             },
@@ -199,7 +201,7 @@ class CmaesSearch:
         until = min(int(until), self.budget)
         after = int(getattr(self.settings, "fallback_after", self.budget))
         while self.evaluations < until:
-            if self.fallback is not None and self.evaluations >= after:
+            if self.fallbacks and self.evaluations >= after * (self.fallbacks_used + 1):
                 self._fall_back()
             if self.es is None:
                 options = {
@@ -216,7 +218,7 @@ class CmaesSearch:
                     )
             es = self.es
             while self.evaluations < until and not es.stop():
-                if self.fallback is not None and self.evaluations >= after:
+                if self.fallbacks and self.evaluations >= after * (self.fallbacks_used + 1):
                     break  # the outer loop falls back if nothing is feasible yet
                 genotypes = es.ask()
                 U = self.box(np.array(genotypes[: until - self.evaluations]))
