@@ -10,7 +10,9 @@ name: study_infeasible_start
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
               cma_sigma: 0.005}
-  seed_grasp: {method: contacts_first, repairable_violation: null}
+  seed_grasp: {method: contacts_first, repairable_violation: null, alternatives: 0,
+               hand_free_samples: 200, hand_free_climbs: 0, hand_free_evaluations: 1500,
+               hand_free_sigma: 0.1}
   feasibility: {check_unreachable: true}
   output: {figures: false}
   threads: 1

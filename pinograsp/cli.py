@@ -165,7 +165,7 @@ def _best_known_line(config, quality: float) -> str | None:
     best = reference.feasible["quality"]
     return (
         f"  best known for this hand, object and scoring: Q {best:.4g}; this grasp reaches "
-        f"{100 * quality / best:.0f} % of it (docs/best_known.md)"
+        f"{100 * quality / best:.1f} % of it (docs/best_known.md)"
     )
 
 

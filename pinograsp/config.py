@@ -279,6 +279,24 @@ class SeedGraspConfig(ConfigSection):
         SEED_DEFAULTS["hand_free_evaluations"], ge=1, description="contacts_first: hand-free "
         "epsilon evaluations of each contact set's climb"
     )
+    hand_free_samples: int = Field(
+        SEED_DEFAULTS["hand_free_samples"], ge=1, description="contacts_first: random contact "
+        "sets the hand-free search starts from"
+    )
+    hand_free_climbs: int = Field(
+        SEED_DEFAULTS["hand_free_climbs"], ge=0, description="contacts_first: 0: the "
+        "contact_sets best samples are climbed (hand_free_evaluations each, first step "
+        "hand_free_sigma); else this many best samples are first climbed briefly "
+        "(hand_free_climb_evaluations each), then the contact_sets best of those"
+    )
+    hand_free_climb_evaluations: int = Field(
+        SEED_DEFAULTS["hand_free_climb_evaluations"], ge=1, description="contacts_first: "
+        "hand-free evaluations of each brief climb (hand_free_climbs)"
+    )
+    hand_free_sigma: float = Field(
+        SEED_DEFAULTS["hand_free_sigma"], gt=0, le=1, description="contacts_first: first step "
+        "of the contact sets' last climbs, a fraction of the chart's box"
+    )
     fit_evaluations: int = Field(
         SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
         "each of a palm fit's two climbs"

@@ -76,6 +76,7 @@ def contacts_first_candidates(
     fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
     pulls: tuple[float, ...] = (0.0, 0.25),
     hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
+    hand_free: dict | None = None,
 ) -> list[ContactsFirstCandidate]:
     """The contacts-first candidates (module docstring), lowest fit cost first.
 
@@ -91,7 +92,11 @@ def contacts_first_candidates(
         fit_evaluations: cost evaluations of each of a second fit's two climbs.
         pulls: each set is fitted as found and with its contacts pulled these fractions
             towards their centroid (:func:`pulled`).
-        hand_free_evaluations: hand-free evaluations of each set's climb.
+        hand_free_evaluations: hand-free evaluations of each set's (last) climb.
+        hand_free: the hand-free search's other arguments
+            (:func:`~pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
+            ``climb_evaluations``, ``sigma``); by default :data:`pinograsp.seed.SEED_DEFAULTS`'
+            ``hand_free_*``.
     """
     hand = evaluator.hand
     if hand.ik_kind != "dlr_analytic":
@@ -102,7 +107,11 @@ def contacts_first_candidates(
         )
     fitter = PalmFitter(evaluator, max_palm_offset)
     out = []
-    for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations):
+    search = {key: SEED_DEFAULTS[f"hand_free_{key}"]
+              for key in ("samples", "climbs", "climb_evaluations", "sigma")}
+    search.update(hand_free or {})
+    for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
+                                   **search):
         if found.epsilon <= 0:
             continue
         fitted: list[ContactSet] = []

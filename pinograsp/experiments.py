@@ -253,6 +253,10 @@ def _run_stages(
                     fit_evaluations=config.seed_grasp.fit_evaluations,
                     repairable_violation=config.seed_grasp.repairable_violation,
                     alternatives=config.seed_grasp.alternatives,
+                    hand_free={
+                        key: getattr(config.seed_grasp, f"hand_free_{key}")
+                        for key in ("samples", "climbs", "climb_evaluations", "sigma")
+                    },
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

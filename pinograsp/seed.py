@@ -41,7 +41,14 @@ SEED_DEFAULTS = {
     "census_poses": 2000,
     "contact_sets": 4,
     "assignments": 4,
-    "hand_free_evaluations": 1500,
+    # the hand-free search (pinograsp.hand_free.best_contact_sets): 400 samples, the 16 best
+    # climbed 600 evaluations each, the contact_sets best of those polished 1,000 each from a
+    # step of 0.01 (session 13: 200 samples, no brief climbs, 1,500 each from 0.1)
+    "hand_free_evaluations": 1000,
+    "hand_free_samples": 400,
+    "hand_free_climbs": 16,
+    "hand_free_climb_evaluations": 600,
+    "hand_free_sigma": 0.01,
     "fit_evaluations": 500,
     # [m] the largest total violation of a contacts-first start the search is left to repair
     # (None: any, the approach seed its fallback; session 13 had 2 mm, docs/best_known.md)
@@ -165,6 +172,7 @@ def find_seed_grasp(
     fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
     repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
     alternatives: int = SEED_DEFAULTS["alternatives"],
+    hand_free: dict | None = None,
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -194,6 +202,9 @@ def find_seed_grasp(
             infeasible start (None: any).
         alternatives: ``contacts_first``: the further candidates an infeasible start's search
             falls back on before the approach seed.
+        hand_free: ``contacts_first``: more arguments of the hand-free search
+            (:func:`pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
+            ``climb_evaluations``, ``sigma``).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -206,6 +217,7 @@ def find_seed_grasp(
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
+            hand_free,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -316,6 +328,7 @@ def contacts_first_seed_grasp(
     fit_evaluations: int = SEED_DEFAULTS["fit_evaluations"],
     repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
     alternatives: int = SEED_DEFAULTS["alternatives"],
+    hand_free: dict | None = None,
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -341,6 +354,7 @@ def contacts_first_seed_grasp(
     candidates = contacts_first_candidates(
         evaluator, rng, contact_sets, assignments, max_palm_offset,
         fit_evaluations=fit_evaluations, hand_free_evaluations=hand_free_evaluations,
+        hand_free=hand_free,
     )
     if not candidates:
         return approach

@@ -150,3 +150,23 @@ def test_a_hand_without_closed_form_ik_is_refused(allegro_right):
             contacts_first_candidates(ev, np.random.default_rng(0), **SMALL)
     finally:
         ev.close()
+
+
+def test_the_hand_free_search_gets_its_settings(box, monkeypatch):
+    """contacts_first_seed_grasp -> contacts_first_candidates -> best_contact_sets: the
+    hand-free settings given, SEED_DEFAULTS' for the others."""
+    import pinograsp.contacts_first as cf
+    from pinograsp.seed import SEED_DEFAULTS
+
+    seen = {}
+
+    def spy_sets(evaluator, rng, sets, **kw):
+        seen.update(kw, sets=sets)
+        return []
+
+    monkeypatch.setattr(cf, "best_contact_sets", spy_sets)
+    contacts_first_seed_grasp(box, np.random.default_rng(5), 600, contact_sets=3,
+                              hand_free_evaluations=77, hand_free={"climbs": 5, "sigma": 0.02})
+    assert seen == {"sets": 3, "evaluations": 77, "climbs": 5, "sigma": 0.02,
+                    "samples": SEED_DEFAULTS["hand_free_samples"],
+                    "climb_evaluations": SEED_DEFAULTS["hand_free_climb_evaluations"]}

@@ -545,7 +545,7 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
     best = load_best_known("dlr_hit2", "parallelepiped").feasible["quality"]
     assert (
         f"best known for this hand, object and scoring: Q {best:.4g}; this grasp reaches "
-        f"{100 * final.quality / best:.0f} % of it" in out
+        f"{100 * final.quality / best:.1f} % of it" in out
     )
 
 
@@ -669,11 +669,12 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
     seen = {}
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
-            hand_free_evaluations, fit_evaluations, repairable_violation, alternatives):
+            hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
+            hand_free):
         seen.update(contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
                     fit=fit_evaluations, repairable=repairable_violation,
-                    alternatives=alternatives)
+                    alternatives=alternatives, search=hand_free)
         return seed_module.approach_seed_grasp(evaluator, rng, max_poses)  # the search's cost
 
     monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy)
@@ -681,10 +682,14 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.contact_sets=2", "seed_grasp.assignments=3",
                    "seed_grasp.hand_free_evaluations=99", "seed_grasp.fit_evaluations=77",
                    "seed_grasp.repairable_violation=0.004", "seed_grasp.alternatives=5",
+                   "seed_grasp.hand_free_samples=33", "seed_grasp.hand_free_climbs=3",
+                   "seed_grasp.hand_free_climb_evaluations=44", "seed_grasp.hand_free_sigma=0.02",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
-                    "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5}
+                    "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5,
+                    "search": {"samples": 33, "climbs": 3, "climb_evaluations": 44,
+                                "sigma": 0.02}}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,

@@ -61,3 +61,41 @@ def test_the_climbed_sets_are_sorted_better_than_their_starts_and_deterministic(
     starts = surface_samples(box, np.random.default_rng(7), 250).reshape(50, 10)
     assert a[0].epsilon > hand_free_epsilons(box, starts).max()  # the climb gained
 
+
+
+def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
+    """climbs > 0: the ``climbs`` best samples each climbed briefly (population 10, first step
+    climb_sigma, climb_evaluations), then the ``sets`` best of those climbed again from where
+    their brief climb ended (population, sigma, evaluations); deterministic under the seed."""
+    import pinograsp.hand_free as hf
+    from pinograsp.seed import surface_samples
+
+    calls = []
+    real = hf._climb
+
+    def spy(evaluator, start, start_epsilon, rng, evaluations, popsize, sigma):
+        out = real(evaluator, start, start_epsilon, rng, evaluations, popsize, sigma)
+        calls.append((np.array(start), start_epsilon, evaluations, popsize, sigma, out))
+        return out
+
+    monkeypatch.setattr(hf, "_climb", spy)
+    kw = dict(sets=2, samples=40, evaluations=200, popsize=12, sigma=0.01, climbs=5,
+              climb_evaluations=150, climb_sigma=0.04)
+    found = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
+    assert len(calls) == 7
+    brief, last = calls[:5], calls[5:]
+    starts = surface_samples(box, np.random.default_rng(3), 200).reshape(40, 10)
+    eps = hand_free_epsilons(box, starts)
+    best5 = np.argsort(-eps, kind="stable")[:5]
+    for (start, e0, n, pop, sig, _), k in zip(brief, best5, strict=True):
+        assert np.array_equal(start, starts[k]) and e0 == eps[k]
+        assert (n, pop, sig) == (150, 10, 0.04)
+    ends = sorted(((c[5][1], i) for i, c in enumerate(brief)), reverse=True)[:2]
+    for (start, e0, n, pop, sig, _), (e_end, i) in zip(last, ends, strict=True):
+        assert np.array_equal(start, brief[i][5][0]) and e0 == e_end  # from where it ended
+        assert (n, pop, sig) == (200, 12, 0.01)
+    assert [s.epsilon for s in found] == sorted((c[5][1] for c in last), reverse=True)
+    assert found[0].epsilon >= max(c[5][1] for c in brief)  # the polish keeps the best
+    monkeypatch.setattr(hf, "_climb", real)
+    again = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
+    assert [s.epsilon for s in again] == [s.epsilon for s in found]
