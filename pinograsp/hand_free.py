@@ -93,41 +93,63 @@ def best_contact_sets(
     starts = drawn[: len(drawn) // F * F].reshape(-1, F * dim)
     eps = hand_free_epsilons(evaluator, starts)
     if climbs > 0:
-        climbed = [
-            _climb(evaluator, starts[k], float(eps[k]), rng, climb_evaluations, 10, climb_sigma)
-            for k in np.argsort(-eps, kind="stable")[:climbs]
-        ]
-        starts = np.stack([c for c, _ in climbed])
-        eps = np.array([e for _, e in climbed])
+        first = np.argsort(-eps, kind="stable")[:climbs]
+        starts, eps = _climbs(evaluator, starts[first], eps[first], rng, climb_evaluations, 10,
+                              climb_sigma)
+    last = np.argsort(-eps, kind="stable")[:sets]
+    coords, eps = _climbs(evaluator, starts[last], eps[last], rng, evaluations, popsize, sigma)
     found = []
-    for k in np.argsort(-eps, kind="stable")[:sets]:
-        best_c, best_e = _climb(evaluator, starts[k], float(eps[k]), rng, evaluations, popsize,
-                                sigma)
-        surface = evaluator.chart.map(best_c.reshape(F, dim))
-        found.append(ContactSet(best_e, best_c.reshape(F, dim), surface.points, surface.normals))
+    for c, e in zip(coords, eps, strict=True):
+        surface = evaluator.chart.map(c.reshape(F, dim))
+        found.append(ContactSet(float(e), c.reshape(F, dim), surface.points, surface.normals))
     return sorted(found, key=lambda s: -s.epsilon)
 
 
-def _climb(evaluator, start, start_epsilon, rng, evaluations, popsize, sigma):
-    """CMA-ES (``cma``, in the chart's box) from ``start`` (F·dim,) on the hand-free epsilon for
-    ``evaluations``: the best coordinates and epsilon seen (the start's if nothing is better)."""
+def _climbs(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma):
+    """CMA-ES (``cma``, in the chart's box) from each start (k, F·dim) on the hand-free epsilon,
+    ``evaluations`` each: the best coordinates (k, F·dim) and epsilons (k,) each climb saw (its
+    start's if nothing was better). The climbs are independent (one ``cma`` seed each, drawn from
+    ``rng`` in order) but step in lockstep, their generations scored in one batch: a batch of 160
+    sets costs about a quarter of ten batches of 16 (``docs/performance.md``, session 14)."""
     import cma
 
     F, dim = evaluator.n_fingers, evaluator.dim
     lower, upper = evaluator.lower[: F * dim], evaluator.upper[: F * dim]
-    options = {
-        "bounds": [lower, upper], "popsize": popsize, "verbose": -9, "maxfevals": evaluations,
-        "seed": int(rng.integers(1, 2**31 - 1)),
-    }
-    best_c, best_e = start, start_epsilon
+    best_c = np.array(starts, float)
+    best_e = np.array(start_epsilons, float)
+    searches, streams = [], []
+    outside = np.random.get_state()  # noqa: NPY002 (cma's generator, restored below)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cma's notes on flat fitness and restarts
-        es = cma.CMAEvolutionStrategy(start, sigma * float(np.mean(upper - lower)), options)
-        while not es.stop():
-            X = np.array(es.ask())
-            e = hand_free_epsilons(evaluator, X)
-            es.tell(X, (-e).tolist())
-            i = int(np.argmax(e))
-            if e[i] > best_e:
-                best_c, best_e = X[i], float(e[i])
+        for start in best_c:
+            options = {
+                "bounds": [lower, upper], "popsize": popsize, "verbose": -9,
+                "maxfevals": evaluations, "seed": int(rng.integers(1, 2**31 - 1)),
+            }
+            searches.append(
+                cma.CMAEvolutionStrategy(start, sigma * float(np.mean(upper - lower)), options)
+            )
+            # cma samples from numpy's global generator: each climb keeps its own state
+            streams.append(np.random.get_state())  # noqa: NPY002
+
+        def step(i, act):  # one call of climb i, on its own random stream
+            np.random.set_state(streams[i])  # noqa: NPY002
+            out = act(searches[i])
+            streams[i] = np.random.get_state()  # noqa: NPY002
+            return out
+
+        active = [i for i, es in enumerate(searches) if not es.stop()]
+        while active:
+            asked = [np.array(step(i, lambda es: es.ask())) for i in active]
+            e_all = hand_free_epsilons(evaluator, np.vstack(asked))
+            at = 0
+            for i, X in zip(active, asked, strict=True):
+                e = e_all[at: at + len(X)]
+                at += len(X)
+                step(i, lambda es, X=X, e=e: es.tell(X, (-e).tolist()))
+                k = int(np.argmax(e))
+                if e[k] > best_e[i]:
+                    best_c[i], best_e[i] = X[k], float(e[k])
+            active = [i for i in active if not searches[i].stop()]
+    np.random.set_state(outside)  # noqa: NPY002
     return best_c, best_e

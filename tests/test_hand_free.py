@@ -71,31 +71,52 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     from pinograsp.seed import surface_samples
 
     calls = []
-    real = hf._climb
+    real = hf._climbs
 
-    def spy(evaluator, start, start_epsilon, rng, evaluations, popsize, sigma):
-        out = real(evaluator, start, start_epsilon, rng, evaluations, popsize, sigma)
-        calls.append((np.array(start), start_epsilon, evaluations, popsize, sigma, out))
+    def spy(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma):
+        out = real(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma)
+        calls.append((np.array(starts), np.array(start_epsilons), evaluations, popsize, sigma,
+                      out))
         return out
 
-    monkeypatch.setattr(hf, "_climb", spy)
+    monkeypatch.setattr(hf, "_climbs", spy)
     kw = dict(sets=2, samples=40, evaluations=200, popsize=12, sigma=0.01, climbs=5,
               climb_evaluations=150, climb_sigma=0.04)
     found = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
-    assert len(calls) == 7
-    brief, last = calls[:5], calls[5:]
-    starts = surface_samples(box, np.random.default_rng(3), 200).reshape(40, 10)
-    eps = hand_free_epsilons(box, starts)
+    assert len(calls) == 2
+    (starts1, eps1, n1, pop1, sig1, (ends1, end_eps1)), (starts2, eps2, n2, pop2, sig2, out2) = calls
+    samples = surface_samples(box, np.random.default_rng(3), 200).reshape(40, 10)
+    eps = hand_free_epsilons(box, samples)
     best5 = np.argsort(-eps, kind="stable")[:5]
-    for (start, e0, n, pop, sig, _), k in zip(brief, best5, strict=True):
-        assert np.array_equal(start, starts[k]) and e0 == eps[k]
-        assert (n, pop, sig) == (150, 10, 0.04)
-    ends = sorted(((c[5][1], i) for i, c in enumerate(brief)), reverse=True)[:2]
-    for (start, e0, n, pop, sig, _), (e_end, i) in zip(last, ends, strict=True):
-        assert np.array_equal(start, brief[i][5][0]) and e0 == e_end  # from where it ended
-        assert (n, pop, sig) == (200, 12, 0.01)
-    assert [s.epsilon for s in found] == sorted((c[5][1] for c in last), reverse=True)
-    assert found[0].epsilon >= max(c[5][1] for c in brief)  # the polish keeps the best
-    monkeypatch.setattr(hf, "_climb", real)
+    assert np.array_equal(starts1, samples[best5]) and np.array_equal(eps1, eps[best5])
+    assert (n1, pop1, sig1) == (150, 10, 0.04)
+    best2 = np.argsort(-end_eps1, kind="stable")[:2]
+    assert np.array_equal(starts2, ends1[best2]) and np.array_equal(eps2, end_eps1[best2])
+    assert (n2, pop2, sig2) == (200, 12, 0.01)
+    assert [s.epsilon for s in found] == sorted(out2[1], reverse=True)
+    assert found[0].epsilon >= end_eps1.max()  # the polish keeps the best
+    assert np.all(end_eps1 >= eps1)  # a climb never ends below its start
+    monkeypatch.setattr(hf, "_climbs", real)
     again = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
     assert [s.epsilon for s in again] == [s.epsilon for s in found]
+
+
+def test_climbs_in_lockstep_are_the_climbs_one_by_one(box):
+    """The lockstep climbs (one batch a generation) are, bit for bit, the same climbs run one
+    after the other (each on its own cma seed and random stream), and leave numpy's global
+    generator as they found it."""
+    from pinograsp.hand_free import _climbs
+
+    rng = np.random.default_rng(8)
+    starts = rng.uniform(box.lower[:10], box.upper[:10], (4, 10))
+    start_eps = hand_free_epsilons(box, starts)
+    np.random.seed(123)  # noqa: NPY002
+    before = np.random.get_state()[1].copy()  # noqa: NPY002
+    together = _climbs(box, starts, start_eps, np.random.default_rng(1), 120, 8, 0.05)
+    assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002
+    one_rng = np.random.default_rng(1)
+    alone = [_climbs(box, s[None], e[None], one_rng, 120, 8, 0.05)
+             for s, e in zip(starts, start_eps, strict=True)]
+    assert np.array_equal(together[0], np.vstack([c for c, _ in alone]))
+    assert np.array_equal(together[1], np.concatenate([e for _, e in alone]))
+    assert np.all(together[1] >= start_eps) and np.any(together[1] > start_eps)
