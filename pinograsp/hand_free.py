@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import GraspEvaluator
+from .seed import SEED_DEFAULTS, surface_samples
 
 
 @dataclass(frozen=True)
@@ -61,16 +62,17 @@ def hand_free_epsilons(evaluator: GraspEvaluator, C: np.ndarray) -> np.ndarray:
 def best_contact_sets(
     evaluator: GraspEvaluator,
     rng: np.random.Generator,
-    sets: int = 4,
-    samples: int = 200,
-    evaluations: int = 2500,
+    sets: int = SEED_DEFAULTS["contact_sets"],
+    samples: int = SEED_DEFAULTS["hand_free_samples"],
+    evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
     popsize: int = 16,
-    sigma: float = 0.1,
-    climbs: int = 0,
-    climb_evaluations: int = 600,
+    sigma: float = SEED_DEFAULTS["hand_free_sigma"],
+    climbs: int = SEED_DEFAULTS["hand_free_climbs"],
+    climb_evaluations: int = SEED_DEFAULTS["hand_free_climb_evaluations"],
     climb_sigma: float = 0.03,
 ) -> list[ContactSet]:
-    """The best hand-free contact sets (module docstring), largest epsilon first.
+    """The best hand-free contact sets (module docstring), largest epsilon first; the defaults
+    are the run's (:data:`pinograsp.seed.SEED_DEFAULTS`).
 
     Args:
         evaluator: the run's evaluator (object, chart, contact model, torque scale).
@@ -85,8 +87,6 @@ def best_contact_sets(
             step ``climb_sigma``), and the ``sets`` best of those are climbed again (a polish
             with a small ``sigma``: the epsilon's maxima are sharp, on edges and corners).
     """
-    from .seed import surface_samples
-
     F, dim = evaluator.n_fingers, evaluator.dim
 
     drawn = surface_samples(evaluator, rng, samples * F)  # fewer where a chart removes a face

@@ -16,8 +16,9 @@ from pinograsp.seed import approach_seed_grasp, contacts_first_seed_grasp
 
 REPAIRABLE = 2e-3  # [m] session 13's bound on an infeasible start's violation
 
+SEARCH = {"samples": 60, "climbs": 3, "climb_evaluations": 100}  # a small hand-free search
 SMALL = {"sets": 1, "assignments": 2, "screen_rotations": 200, "fit_evaluations": 240,
-         "hand_free_evaluations": 300}
+         "hand_free_evaluations": 300, "hand_free": SEARCH}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +36,7 @@ def test_candidates_are_the_sets_contacts_assigned_to_the_fingers(box):
     assert all(np.array_equal(a.x, b.x) for a, b in zip(cands, again, strict=True))
     assert len(cands) == 4  # one set, as found and pulled in, two assignments each
     assert [c.cost for c in cands] == sorted(c.cost for c in cands)
-    (found,) = best_contact_sets(box, np.random.default_rng(2), 1, evaluations=300)
+    (found,) = best_contact_sets(box, np.random.default_rng(2), 1, evaluations=300, **SEARCH)
     for c in cands:
         assert sorted(c.assignment) == [0, 1, 2, 3, 4]
         assert np.all(c.x >= box.lower) and np.all(c.x <= box.upper)
