@@ -1,7 +1,7 @@
 # pinograsp's defaults: the DLR/HIT II hand, the low-distortion chart (direction where the object
 # is star-shaped about its COM, else projection), the isotropy-rewarding objective, and CMA-ES
 # (cma, IPOP restarts) from the contacts-first seed grasp: better than the paper's PSO at the same 10,000
-# evaluations on both paper objects (p = 2e-6, docs/best_known.md),
+# evaluations on both paper objects (p <= 4e-6, docs/best_known.md "Session 14"),
 # moving the palm relative to the grasp centre (palm_coordinates; better on the duck, p = 0.006).
 # Point it at your own mesh:  pinograsp run configs/default.yaml --set object.path=my.stl --set object.scale=0.001
 name: default
@@ -12,10 +12,12 @@ chart: {kind: auto}
 contact: {mu: 0.4, num_edges: 8, torque_scale: null}
 objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # the search starts from the best hand-free contacts with a palm fitted to reach them
-# (pinograsp/contacts_first.py, the approach seed its fallback), with a step small enough to move
-# corner contacts without losing them (cma_sigma 0.005): over 20 validated seeds, box median
-# 0.2182 -> 0.2709 (p = 0.12), duck 0.1932 -> 0.2125 (p = 0.002; docs/best_known.md "Contacts
-# first"); the seed search takes about 11-15 s more (one core)
+# (pinograsp/contacts_first.py; an infeasible start is repaired by the search, two other
+# candidates and then the approach seed its fallbacks, fallback_after evaluations each), with a
+# step small enough to move corner contacts without losing them (cma_sigma 0.005): over 20
+# validated seeds, box median 0.2182 (session 12) -> 0.2709 (session 13) -> 0.2967, duck 0.1932
+# -> 0.2125 -> 0.2175 (docs/best_known.md "Session 14"); the seed search takes about 19 s
+# (one core)
 seed_grasp: {method: contacts_first}
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,
             palm_coordinates: grasp_centre, fallback_after: 1500}

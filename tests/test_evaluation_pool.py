@@ -47,7 +47,10 @@ def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluation
     key with 1 and 2 workers, and the helper really scored part of the batches."""
     records = {}
     for workers in (1, 2):
-        config, base = _config(name, f"optimizer.max_evaluations={evaluations}", f"workers={workers}")
+        quick = (["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
+                  "seed_grasp.hand_free_evaluations=300"] if name == "default.yaml" else [])
+        config, base = _config(name, f"optimizer.max_evaluations={evaluations}",
+                               f"workers={workers}", *quick)
         if workers == 2:
             _ready_helpers(config, base, reserve=False)  # started ahead, free for the run
         records[workers] = run(config, tmp_path / f"w{workers}", base).record.to_dict()

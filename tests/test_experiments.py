@@ -20,6 +20,10 @@ from pinograsp.spatial import PalmPose
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 FAST_SET = "optimizer.max_evaluations=210"
+# a small hand-free search for runs of the default configuration whose test is not about the
+# contacts-first start (it is most of a short run's time)
+QUICK_HAND_FREE = ["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
+                   "seed_grasp.hand_free_evaluations=300"]
 FAST = ["--set", FAST_SET]
 # seeds whose seed-grasp search is short (the search is random trial and error)
 QUICK_SEED = {"paper_parallelepiped": 4, "paper_duck": 5}
@@ -144,6 +148,7 @@ def test_default_config_on_meshes_not_in_the_repository(tmp_path, shape):
         CONFIGS / "default.yaml",
         out,
         FAST_SET,
+        *QUICK_HAND_FREE,
         f"object.path={path}",
         "object.scale=0.001",
         "output.figures=false",
@@ -289,6 +294,7 @@ def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):
         CONFIGS / "default.yaml",
         "run",
         FAST_SET,
+        *QUICK_HAND_FREE,
         "object.path=ball_mm.stl",
         "object.scale=0.001",
         "output.figures=false",
@@ -502,7 +508,7 @@ def test_one_and_two_threads_give_the_same_result(tmp_path, monkeypatch):
     for threads in (1, 2):
         out = tmp_path / f"t{threads}"
         assert run_set(
-            CONFIGS / "default.yaml", out, FAST_SET, f"threads={threads}",
+            CONFIGS / "default.yaml", out, FAST_SET, f"threads={threads}", *QUICK_HAND_FREE,
             "output.figures=false", "validation.enabled=false",
         ) == 0
         records.append(json.loads((out / "result.json").read_text()))
@@ -555,8 +561,8 @@ def _twice(tmp_path, *assignments: str) -> list[dict]:
     for k in range(2):
         out = tmp_path / f"r{k}"
         code = run_set(
-            CONFIGS / "default.yaml", out, *assignments, "output.figures=false",
-            "validation.enabled=false",
+            CONFIGS / "default.yaml", out, *assignments, *QUICK_HAND_FREE,
+            "output.figures=false", "validation.enabled=false",
         )
         assert code == 0
         results.append(json.loads((out / "result.json").read_text()))
@@ -566,8 +572,9 @@ def _twice(tmp_path, *assignments: str) -> list[dict]:
 def test_cmaes_hybrid_is_deterministic_under_a_seed(tmp_path):
     a, b = _twice(
         tmp_path, "optimizer.method=cmaes_hybrid", "optimizer.max_evaluations=300",
-        "optimizer.refine_starts=1", "seed=7",
+        "optimizer.refine_starts=1", "seed=7", "seed_grasp.method=approach",
     )
+    assert a["optimizer_info"]["refinements"], "nothing refined: the determinism untested"
     assert a["final"]["x"] == b["final"]["x"] and a["final"]["quality"] == b["final"]["quality"]
     assert a["optimizer_info"]["refinements"][0]["final_quality"] == (
         b["optimizer_info"]["refinements"][0]["final_quality"]

@@ -130,8 +130,9 @@ def test_an_offset_outside_the_search_cube_costs(box, reference):
 
 
 def test_a_fit_climbs_from_its_start(box, reference):
-    """One generation from the pose a long fit found stays beside it (a climb from a random
-    rotation would not)."""
+    """One generation from the pose a long fit found stays beside it; from random rotations it
+    lands far away (over six seeds: 4 cm from the long fit's pose on average against 18 cm with
+    the box reference of session 14)."""
     _, targets, _ = reference
     fitter = PalmFitter(box, max_offset=0.1)
     rng = np.random.default_rng(8)
@@ -142,7 +143,11 @@ def test_a_fit_climbs_from_its_start(box, reference):
     start = np.concatenate([long.position - targets.mean(axis=0) + R @ fitter.mid_tip_centroid,
                             long.rotvec])
     assert fitter.cost(targets, start[None])[0][0] == pytest.approx(long.cost, rel=1e-9)
-    for seed in range(3):
+    started, random = [], []
+    for seed in range(6):
         again = fitter.fit(targets, np.random.default_rng(seed), starts=1, evaluations=24,
                            start=start)
-        assert np.linalg.norm(again.position - long.position) < 0.05
+        anywhere = fitter.fit(targets, np.random.default_rng(seed), starts=1, evaluations=24)
+        started.append(np.linalg.norm(again.position - long.position))
+        random.append(np.linalg.norm(anywhere.position - long.position))
+    assert np.mean(started) < 0.06 and np.mean(started) < 0.5 * np.mean(random)

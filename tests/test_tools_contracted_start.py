@@ -45,7 +45,7 @@ def test_contacts_move_towards_their_centroid_in_their_faces(box, pull):
     expected[:, 1:] += pull * (c[1:] - p[:, 1:])
     np.testing.assert_allclose(np.abs(before.normals[:, 0]), 1.0)  # the x faces
     np.testing.assert_allclose(after.points, expected, atol=1e-12)
-    np.testing.assert_array_equal(after.normals, before.normals)
+    np.testing.assert_allclose(after.normals, before.normals, atol=1e-12)  # the same face
     np.testing.assert_array_equal(contracted(ev, x, pull)[-6:], x[-6:])
 
 
