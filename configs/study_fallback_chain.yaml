@@ -7,7 +7,7 @@
 #   pinograsp study configs/study_fallback_chain.yaml --out runs/study_fallback_chain
 #   python tools/compare_studies.py runs/study_fallback_chain/runs.csv \
 #       runs/study_contacts_first/runs.csv --method-a cmaes --method-b cmaes
-# Results: docs/best_known.md ("Infeasible contacts-first starts").
+# Results: docs/best_known.md ("Session 14").
 name: study_fallback_chain
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,

@@ -5,7 +5,7 @@
 #   pinograsp study configs/study_infeasible_start.yaml --out runs/study_infeasible_start
 #   python tools/compare_studies.py runs/study_infeasible_start/runs.csv \
 #       runs/study_contacts_first/runs.csv --method-a cmaes --method-b cmaes
-# Results: docs/best_known.md ("Infeasible contacts-first starts").
+# Results: docs/best_known.md ("Session 14").
 name: study_infeasible_start
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,

@@ -365,6 +365,10 @@ class OptimizerConfig(ConfigSection):
     palm_offset_range: float = Field(
         0.1, gt=0, description="grasp_centre: [m] half-size of the palm offset's cube"
     )
+    palm_polish: int = Field(
+        0, ge=0, description="cmaes: the last this many evaluations search the palm pose of "
+        "the best feasible grasp, its contacts kept (pinograsp.methods.palm_polish; 0: none)"
+    )
     fallback_after: int = Field(
         4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "
         "contacts_first), start again from the next when no candidate is feasible after this "

@@ -344,8 +344,7 @@ def contacts_first_seed_grasp(
     from the approach seed, ``optimizer.fallback_after`` evaluations each
     (:class:`~pinograsp.methods.cmaes.CmaesSearch`). Otherwise the approach seed is the start.
     On the box most runs' best candidates are infeasible by more than the 2 mm session 13
-    allowed, and the search repairs them (``docs/best_known.md``, "Infeasible contacts-first
-    starts"). Evaluations: the approach seed's, the candidates' and one for the start's
+    allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations: the approach seed's, the candidates' and one for the start's
     explanation.
     """
     from .contacts_first import contacts_first_candidates

@@ -12,6 +12,11 @@ the run's seed (``cma`` is seeded from the run's generator).
 object frame (``object``), or relative to the grasp centre (``grasp_centre``,
 :mod:`pinograsp.methods.coordinates`: a rotation step turns the hand about its fingertips), the
 default configuration's choice since session 9 (``docs/best_known.md``).
+
+``optimizer.palm_polish`` (0, off, by default): the last that many evaluations search the palm
+pose of the best feasible grasp alone, its contacts kept (:mod:`pinograsp.methods.palm_polish`;
+1,500 of the 10,000 on the default configuration changed the 40 finals of the session-14 study
+by -0.017 to +0.007, mean -0.0001, ``docs/best_known.md`` "Session 14").
 """
 
 from __future__ import annotations
@@ -30,8 +35,38 @@ ARCHIVE_SIZE = 64
 
 
 def cmaes(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
-    """CMA-ES with IPOP restarts on ``problem``, maximising (``cma`` minimises -Q)."""
-    return run_cmaes(problem, settings, rng, problem.budget, "cmaes")
+    """CMA-ES with IPOP restarts on ``problem``, maximising (``cma`` minimises -Q); with
+    ``optimizer.palm_polish`` > 0 and a grasp evaluator behind the problem, the last that many
+    evaluations polish the best feasible grasp's palm pose, its contacts kept
+    (:mod:`pinograsp.methods.palm_polish`; with no feasible grasp by then, the search goes on)."""
+    polish = int(getattr(settings, "palm_polish", 0))
+    floor = getattr(problem.evaluator, "floor", None)
+    if polish <= 0 or floor is None or polish >= problem.budget:
+        return run_cmaes(problem, settings, rng, problem.budget, "cmaes")
+    from .palm_polish import palm_polish
+
+    search = CmaesSearch(problem, settings, rng, problem.budget, "cmaes")
+    try:
+        search.advance(problem.budget - polish)
+        if search.best_q < floor:  # nothing feasible to polish: the search goes on
+            search.advance(problem.budget)
+            return search.snapshot()
+    except KeyboardInterrupt:
+        search.status = "interrupted"
+        return search.snapshot()
+    x, q, spent, history, interrupted = palm_polish(
+        problem, search.best_x, search.best_q, polish, rng, search.evaluations, search.t0
+    )
+    if interrupted:
+        search.status = "interrupted"
+    result = search.snapshot()
+    gain = q - result.quality
+    result.x, result.quality = x, q
+    result.evaluations += spent
+    result.history += history
+    result.wall_time_s = time.perf_counter() - search.started
+    result.info["palm_polish"] = {"evaluations": spent, "gain": gain}
+    return result
 
 
 def run_cmaes(
