@@ -18,8 +18,9 @@ topology of the best grasps known (``docs/best_known.md``). This start goes the 
    for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
 
 No step costs an exact evaluation; the hand-free epsilons and fit costs are cheap (no collision
-checks beyond the link samples, no squeeze), but there are many of them: about 11 s (box) and
-15 s (duck) on one core with the defaults, for the DLR/HIT II. The fits need the hand's closed-form
+checks beyond the link samples, no squeeze), but there are many of them: about 19 s (the box,
+seed 0) on one core with the defaults since session 14, for the DLR/HIT II
+(``docs/performance.md``). The fits need the hand's closed-form
 IK (a hand with numeric IK is refused with a clear error). ``docs/evaluation.md`` ("Seed
 grasps") has the defaults.
 """
