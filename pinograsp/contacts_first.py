@@ -37,7 +37,7 @@ from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
 from .palm_fit import PalmFitter
-from .seed import SEED_DEFAULTS
+from .seed import HAND_FREE_SETTINGS, SEED_DEFAULTS
 from .spatial import PalmPose
 
 #: the most finger assignments screened per contact set (beyond F!, a random sample)
@@ -108,8 +108,7 @@ def contacts_first_candidates(
         )
     fitter = PalmFitter(evaluator, max_palm_offset)
     out = []
-    search = {key: SEED_DEFAULTS[f"hand_free_{key}"]
-              for key in ("samples", "climbs", "climb_evaluations", "sigma")}
+    search = {key: SEED_DEFAULTS[f"hand_free_{key}"] for key in HAND_FREE_SETTINGS}
     search.update(hand_free or {})
     for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
                                    **search):

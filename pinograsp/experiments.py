@@ -27,7 +27,7 @@ from .files import write_json_atomic, write_text_atomic
 from .methods import BoxProblem, run_method
 from .optimizers import OptimizationResult
 from .record import RunRecord, RunRecordError, parse_run_record, read_run_record, write_run_record
-from .seed import NoFeasibleGraspError, SeedResult, find_seed_grasp
+from .seed import HAND_FREE_SETTINGS, NoFeasibleGraspError, SeedResult, find_seed_grasp
 from .setup import RunSetup, build_setup
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
@@ -255,7 +255,7 @@ def _run_stages(
                     alternatives=config.seed_grasp.alternatives,
                     hand_free={
                         key: getattr(config.seed_grasp, f"hand_free_{key}")
-                        for key in ("samples", "climbs", "climb_evaluations", "sigma")
+                        for key in HAND_FREE_SETTINGS
                     },
                     max_palm_offset=(
                         config.optimizer.palm_offset_range

@@ -10,11 +10,11 @@ opposite faces, where the best grasp known (epsilon 0.305) has them (``docs/best
 :func:`best_contact_sets`: ``samples`` contact sets drawn uniformly by area on the surface; the
 ``climbs`` with the largest epsilon each climbed briefly by CMA-ES (``cma``) in the chart's box,
 and the ``sets`` best of those climbed again for ``evaluations`` hand-free evaluations from a small
-step (epsilon's maxima are sharp: from the best-known box grasp's own contacts, a climb with a
-step of 0.02 of the box finds nothing within 0.08 of their epsilon); the results sorted by
+step (epsilon's maxima are sharp: from session 13's best-known box grasp's contacts, a climb
+with a step of 0.02 of the box finds nothing within 0.08 of their epsilon); the results sorted by
 epsilon. On the paper's objects, with the run's defaults (``pinograsp.seed.SEED_DEFAULTS``), the
 best set reaches epsilon 0.29-0.30 (box) and 0.20-0.21 (duck) where session 13's single climbs of
-the 4 best samples reached 0.27-0.28 and 0.18-0.20 (four seeds each). Epsilon is the run's: its
+the 4 best samples reached 0.27-0.28 and 0.19-0.20 (seeds 0-3, ``tools/hand_free_search.py``). Epsilon is the run's: its
 contact model, its torque scale, its solver and force-closure rule
 (:meth:`~pinograsp.evaluation.GraspEvaluator.force_closure_epsilons`); 0 without force closure.
 """
@@ -88,7 +88,6 @@ def best_contact_sets(
             with a small ``sigma``: the epsilon's maxima are sharp, on edges and corners).
     """
     F, dim = evaluator.n_fingers, evaluator.dim
-
     drawn = surface_samples(evaluator, rng, samples * F)  # fewer where a chart removes a face
     starts = drawn[: len(drawn) // F * F].reshape(-1, F * dim)
     eps = hand_free_epsilons(evaluator, starts)

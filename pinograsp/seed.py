@@ -58,6 +58,11 @@ SEED_DEFAULTS = {
     "alternatives": 2,
 }
 
+#: the hand-free search's settings beyond ``hand_free_evaluations`` (``SEED_DEFAULTS`` and the
+#: configuration name them ``hand_free_<name>``; :func:`pinograsp.hand_free.best_contact_sets`
+#: takes them as ``<name>``)
+HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma")
+
 
 class NoFeasibleGraspError(PinograspError):
     """No feasible force-closure grasp was found within the budget.
@@ -344,8 +349,8 @@ def contacts_first_seed_grasp(
     from the approach seed, ``optimizer.fallback_after`` evaluations each
     (:class:`~pinograsp.methods.cmaes.CmaesSearch`). Otherwise the approach seed is the start.
     On the box most runs' best candidates are infeasible by more than the 2 mm session 13
-    allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations: the approach seed's, the candidates' and one for the start's
-    explanation.
+    allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations:
+    the approach seed's, the candidates' and one for the start's explanation.
     """
     from .contacts_first import contacts_first_candidates
 

@@ -34,6 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     from pinograsp.config import load_run_config
     from pinograsp.errors import PinograspError
     from pinograsp.hand_free import best_contact_sets
+    from pinograsp.seed import HAND_FREE_SETTINGS
     from pinograsp.setup import build_setup
 
     print("| object | seed | settings | best epsilon | time [s] |")
@@ -46,9 +47,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"hand_free_search: error: {exc}", file=sys.stderr)
             return 2
         sg = config.seed_grasp
-        today = {"samples": sg.hand_free_samples, "climbs": sg.hand_free_climbs,
-                 "climb_evaluations": sg.hand_free_climb_evaluations,
-                 "evaluations": sg.hand_free_evaluations, "sigma": sg.hand_free_sigma}
+        today = {key: getattr(sg, f"hand_free_{key}") for key in HAND_FREE_SETTINGS}
+        today["evaluations"] = sg.hand_free_evaluations
         for seed in args.seeds:
             for label, settings in (("configuration", today), ("session 13", SESSION_13)):
                 started = time.perf_counter()

@@ -181,7 +181,7 @@ class CmaesSearch:
         self.fallbacks = []
         if seeded and len(problem.seeds) > 1:
             self.fallbacks = [self._unit(x) for x in problem.seeds[1:]]
-        self.fell_back, self.fallbacks_used = False, 0
+        self.fallbacks_used = 0
 
     def _unit(self, x: np.ndarray) -> np.ndarray:
         """A candidate (n,) -> its search point in [0, 1]^n (unclipped)."""
@@ -191,6 +191,10 @@ class CmaesSearch:
             self.coordinates.require_inside(x)
         return (x - self.lower) / self.span
 
+    def _fallback_due(self, after: int) -> bool:
+        """A fallback seed is left and the current start has had its ``after`` evaluations."""
+        return bool(self.fallbacks) and self.evaluations >= after * (self.fallbacks_used + 1)
+
     def _fall_back(self) -> None:
         """With no feasible candidate yet, a new run (the first population) from the next
         fallback seed; with one, the fallbacks are dropped."""
@@ -198,7 +202,7 @@ class CmaesSearch:
         if floor is None or self.best_q >= floor:
             self.fallbacks = []
             return
-        self.fell_back, self.fallbacks_used = True, self.fallbacks_used + 1
+        self.fallbacks_used += 1
         self.best_u = np.clip(self.fallbacks.pop(0), 0.0, 1.0)
         self.popsize = int(self.settings.swarm_size)
         self.es = None
@@ -219,7 +223,7 @@ class CmaesSearch:
             method=self.method,
             info={
                 "restarts": self.restarts,
-                "fell_back": self.fell_back,
+                "fell_back": self.fallbacks_used > 0,
                 "fallbacks_used": self.fallbacks_used,
                 "final_popsize": self.popsize,
                 "palm_coordinates": getattr(self.settings, "palm_coordinates", "object"),
@@ -236,7 +240,7 @@ class CmaesSearch:
         until = min(int(until), self.budget)
         after = int(getattr(self.settings, "fallback_after", self.budget))
         while self.evaluations < until:
-            if self.fallbacks and self.evaluations >= after * (self.fallbacks_used + 1):
+            if self._fallback_due(after):
                 self._fall_back()
             if self.es is None:
                 options = {
@@ -253,7 +257,7 @@ class CmaesSearch:
                     )
             es = self.es
             while self.evaluations < until and not es.stop():
-                if self.fallbacks and self.evaluations >= after * (self.fallbacks_used + 1):
+                if self._fallback_due(after):
                     break  # the outer loop falls back if nothing is feasible yet
                 genotypes = es.ask()
                 U = self.box(np.array(genotypes[: until - self.evaluations]))
