@@ -369,6 +369,11 @@ class OptimizerConfig(ConfigSection):
         0, ge=0, description="cmaes: the last this many evaluations search the palm pose of "
         "the best feasible grasp, its contacts kept (pinograsp.methods.palm_polish; 0: none)"
     )
+    palm_repair: int = Field(
+        0, ge=0, description="cmaes: an infeasible start's palm pose is searched alone, its "
+        "contacts kept, for at most this many evaluations until the grasp is feasible, before "
+        "the search from it (and from each fallback seed; pinograsp.methods.palm_repair; 0: none)"
+    )
     fallback_after: int = Field(
         4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "
         "contacts_first), start again from the next when no candidate is feasible after this "

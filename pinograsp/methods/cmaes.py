@@ -182,6 +182,9 @@ class CmaesSearch:
         if seeded and len(problem.seeds) > 1:
             self.fallbacks = [self._unit(x) for x in problem.seeds[1:]]
         self.fallbacks_used = 0
+        # optimizer.palm_repair: the palm alone first, from the start and from each fallback
+        self.repair_due = True
+        self.repairs = []
 
     def _unit(self, x: np.ndarray) -> np.ndarray:
         """A candidate (n,) -> its search point in [0, 1]^n (unclipped)."""
@@ -206,6 +209,42 @@ class CmaesSearch:
         self.best_u = np.clip(self.fallbacks.pop(0), 0.0, 1.0)
         self.popsize = int(self.settings.swarm_size)
         self.es = None
+        self.repair_due = True
+
+    def _score(self, U: np.ndarray) -> np.ndarray:
+        """Score search points U (N, n) (N exact evaluations): the best, the kept candidates
+        and the history follow; the scores (N,)."""
+        X = self.candidates(U)
+        q = np.asarray(self.problem.objective(X), float)
+        self.evaluations += len(U)
+        k = int(np.argmax(q))
+        if q[k] > self.best_q:
+            self.best_q, self.best_u = float(q[k]), np.clip(U[k], 0.0, 1.0)
+            self.best_x = X[k].copy()
+        kept_x = np.vstack([self.kept_x, X])
+        kept_q = np.concatenate([self.kept_q, q])
+        order = np.argsort(-kept_q, kind="stable")[:ARCHIVE_SIZE]
+        self.kept_x, self.kept_q = kept_x[order], kept_q[order]
+        self.history.append(
+            HistoryPoint(self.evaluations, time.perf_counter() - self.t0, self.best_q)
+        )
+        return q
+
+    def _repair_start(self, until: int) -> None:
+        """``optimizer.palm_repair`` > 0: before the first run from a start (the seed, or a
+        fallback seed), its palm pose alone is searched until the grasp is feasible
+        (:mod:`pinograsp.methods.palm_repair`, at most that many evaluations, the start's own
+        score included); the run then starts from the best point the repair found."""
+        self.repair_due = False
+        budget = min(int(getattr(self.settings, "palm_repair", 0)), until - self.evaluations)
+        floor = getattr(self.problem.evaluator, "floor", None)
+        if budget <= 0 or floor is None:
+            return
+        from .palm_repair import repair_palm
+
+        u, q, spent = repair_palm(self._score, self.best_u, budget, floor, self.rng)
+        self.best_u = u
+        self.repairs.append({"evaluations": spent, "feasible": bool(q >= floor)})
 
     def candidates(self, U: np.ndarray) -> np.ndarray:
         """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
@@ -226,6 +265,7 @@ class CmaesSearch:
                 "fell_back": self.fallbacks_used > 0,
                 "fallbacks_used": self.fallbacks_used,
                 "final_popsize": self.popsize,
+                "palm_repairs": list(self.repairs),
                 "palm_coordinates": getattr(self.settings, "palm_coordinates", "object"),
             },
             swarm_x=self.kept_x.copy(),
@@ -242,6 +282,10 @@ class CmaesSearch:
         while self.evaluations < until:
             if self._fallback_due(after):
                 self._fall_back()
+            if self.es is None and self.repair_due:
+                self._repair_start(until)
+                if self.evaluations >= until:
+                    break
             if self.es is None:
                 options = {
                     "maxstd": np.full(len(self.best_u), 1.0 / 3.0),  # as with bounds [0, 1]
@@ -261,20 +305,7 @@ class CmaesSearch:
                     break  # the outer loop falls back if nothing is feasible yet
                 genotypes = es.ask()
                 U = self.box(np.array(genotypes[: until - self.evaluations]))
-                X = self.candidates(U)
-                q = np.asarray(problem.objective(X), float)
-                self.evaluations += len(U)
-                k = int(np.argmax(q))
-                if q[k] > self.best_q:
-                    self.best_q, self.best_u = float(q[k]), np.clip(U[k], 0.0, 1.0)
-                    self.best_x = X[k].copy()
-                kept_x = np.vstack([self.kept_x, X])
-                kept_q = np.concatenate([self.kept_q, q])
-                order = np.argsort(-kept_q, kind="stable")[:ARCHIVE_SIZE]
-                self.kept_x, self.kept_q = kept_x[order], kept_q[order]
-                self.history.append(
-                    HistoryPoint(self.evaluations, time.perf_counter() - self.t0, self.best_q)
-                )
+                q = self._score(U)
                 if len(U) == es.popsize:
                     es.tell(genotypes, list(-q))
                 if problem.on_iteration is not None:
