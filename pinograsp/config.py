@@ -377,7 +377,7 @@ class OptimizerConfig(ConfigSection):
     fallback_after: int = Field(
         4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "
         "contacts_first), start again from the next when no candidate is feasible after this "
-        "many evaluations of the current one"
+        "many evaluations of the current one (its palm repair's not counted)"
     )
     race_starts: int = Field(
         2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"

@@ -96,15 +96,19 @@ def test_a_repair_that_cannot_succeed_spends_its_budget_and_the_search_moves_the
 
 def test_every_fallback_seed_is_repaired_before_its_search():
     first, second = START.copy(), START.copy()
-    first[0] = -0.8  # far from feasible: not reached in the 400 evaluations before the fallback
-    second[0] = 0.9  # contacts a palm can make feasible with _contact_gated
+    first[:4] = -0.8  # far from feasible: not reached in the 400 evaluations before the fallback
+    second[:4] = 0.9  # contacts feasible at any palm
 
-    def flat_gated(X):  # _contact_gated without the grading: nothing guides the first search
-        q = _contact_gated(X)
-        return np.where(q >= 0, q, -1.0)
+    def flat_gated(X):  # feasible with every contact entry above 0.55; graded away from it
+        X = np.atleast_2d(X)
+        return np.where(X[:, :4].min(axis=1) > 0.55, 1.0, -1.0 - 1e-3 * np.sum(X[:, :4] ** 2, 1))
 
-    result, _ = _run(flat_gated, 200, budget=900, seeds=np.stack([first, second]))
+    result, calls = _run(flat_gated, 200, budget=900, seeds=np.stack([first, second]))
     assert result.info["fallbacks_used"] == 1
+    spent = np.cumsum([len(c) for c in calls])
+    k = next(i for i, c in enumerate(calls) if len(c) == 1 and c[0, 0] == pytest.approx(0.9))
+    assert np.all(flat_gated(np.vstack(calls[:k])) < 0)
+    assert 600 <= spent[k - 1] < 612  # the first search had its 400, the repair's 200 aside
     assert result.info["palm_repairs"][0] == {"evaluations": 200, "feasible": False}
     assert result.info["palm_repairs"][1]["feasible"] and result.quality >= 0
 

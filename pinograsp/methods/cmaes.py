@@ -195,8 +195,10 @@ class CmaesSearch:
         return (x - self.lower) / self.span
 
     def _fallback_due(self, after: int) -> bool:
-        """A fallback seed is left and the current start has had its ``after`` evaluations."""
-        return bool(self.fallbacks) and self.evaluations >= after * (self.fallbacks_used + 1)
+        """A fallback seed is left and the current start's search has had its ``after``
+        evaluations (the palm repairs' are not counted: :meth:`_repair_start`)."""
+        spent = self.evaluations - sum(r["evaluations"] for r in self.repairs)
+        return bool(self.fallbacks) and spent >= after * (self.fallbacks_used + 1)
 
     def _fall_back(self) -> None:
         """With no feasible candidate yet, a new run (the first population) from the next
