@@ -374,6 +374,11 @@ class OptimizerConfig(ConfigSection):
         "contacts kept, for at most this many evaluations until the grasp is feasible, before "
         "the search from it (and from each fallback seed; pinograsp.methods.palm_repair; 0: none)"
     )
+    palm_repair_all: bool = Field(
+        False, description="cmaes with palm_repair: an infeasible start's fallback seeds (all "
+        "but the last, the approach seed) are palm-repaired too, and the search starts from "
+        "the best feasible grasp any repair found"
+    )
     fallback_after: int = Field(
         4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "
         "contacts_first), start again from the next when no candidate is feasible after this "

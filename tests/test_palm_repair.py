@@ -176,3 +176,72 @@ def test_a_fallback_search_starts_where_its_repair_ended_even_below_the_best_so_
     assert graded(repaired)[0] > graded(calls[start])[0] + 0.05  # the repair moved the palm
     search = calls[end + 1]  # the second search's first generation, around the repaired point
     assert np.abs(search.mean(axis=0)[4:] - repaired[4:]).max() < 0.1
+
+
+def _chain_objective(X):
+    """Feasible with the first entry positive and the palm near PALM_REGION (Q 0.5 + 0.5 x_1);
+    with the first entry negative no palm helps."""
+    X = np.atleast_2d(X)
+    outside = np.max(np.abs(X[:, 4:] - PALM_REGION), axis=1) - 0.15
+    feasible = (X[:, 0] > 0) & (outside <= 0)
+    infeasible = -1.0 - np.maximum(outside, 0) - (X[:, 0] < 0) + 0.1 * X[:, 1]
+    return np.where(feasible, 0.5 + 0.5 * X[:, 1], infeasible)
+
+
+def _chain(*rows):
+    seeds = np.tile(START, (len(rows), 1))
+    for seed, (x0, x1, palm_in_region) in zip(seeds, rows, strict=True):
+        seed[0], seed[1] = x0, x1
+        if palm_in_region:
+            seed[4:] = PALM_REGION
+    return seeds
+
+
+def _run_all(seeds, repair_all, budget=900):
+    calls = []
+
+    def counted(X):
+        calls.append(np.array(X))
+        return _chain_objective(X)
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=budget, swarm_size=12,
+                               cma_sigma=0.01, palm_repair=300, palm_repair_all=repair_all,
+                               fallback_after=200)
+    problem = BoxProblem(-np.ones(N), np.ones(N), counted, budget=budget, seeds=seeds,
+                         evaluator=SimpleNamespace(floor=0.0))
+    return run_method(problem, settings, np.random.default_rng(5)), calls
+
+
+def test_repair_all_starts_from_the_best_repaired_alternative():
+    # the start no palm repairs, two alternatives the repair makes feasible (Q 0.8 and 0.95),
+    # the approach seed (feasible, Q 0.1) last
+    seeds = _chain((-0.5, 0.0, False), (0.5, 0.6, False), (0.5, 0.9, False), (0.5, -0.8, True))
+    result, calls = _run_all(seeds, True)
+    repairs = result.info["palm_repairs"]
+    assert [r["feasible"] for r in repairs] == [False, True, True]  # the approach seed not raced
+    assert repairs[0]["evaluations"] == 300 and result.info["fallbacks_used"] == 0
+    spent = np.cumsum([len(c) for c in calls])
+    raced = sum(r["evaluations"] for r in repairs)
+    search = next(c for c, n in zip(calls, spent, strict=True) if n > raced)
+    assert np.allclose(search[:, 1], 0.9, atol=0.05)  # around the best repaired alternative
+    assert result.quality >= 0.95 - 1e-3
+    plain, _ = _run_all(seeds, False)  # without: the search from the start, then fallbacks
+    assert len(plain.info["palm_repairs"]) == 1 + plain.info["fallbacks_used"]
+    assert plain.info["palm_repairs"][0] == repairs[0]
+
+
+def test_repair_all_with_nothing_repaired_falls_back_without_repairing_again():
+    # the repaired alternative scores better than anything the start's repair finds, yet the
+    # search starts from the start's repaired point, and falls back to the alternative's
+    seeds = _chain((-0.5, 0.0, False), (-0.5, 0.3, False), (0.5, -0.8, True))
+    result, calls = _run_all(seeds, True, budget=1500)
+    repairs = result.info["palm_repairs"]
+    assert [r["feasible"] for r in repairs] == [False, False]  # each alternative repaired once
+    begins = np.cumsum([0] + [len(c) for c in calls[:-1]])  # evaluations before each call
+    first = next(c for c, n in zip(calls, begins, strict=True) if n >= 600)
+    assert np.allclose(first.mean(axis=0)[:2], [-0.5, 0.0], atol=0.03)
+    fallen = next(c for c, n in zip(calls, begins, strict=True) if n >= 800)
+    assert np.allclose(fallen.mean(axis=0)[:2], [-0.5, 0.3], atol=0.03)
+    assert np.all(np.abs(fallen[:, 4:] - PALM_REGION) < 0.3)  # its repaired palm, not -0.6
+    assert result.info["fallbacks_used"] == 2  # the alternative, then the approach seed
+    assert result.quality >= 0.5 + 0.5 * -0.8 - 1e-9

@@ -183,7 +183,7 @@ class CmaesSearch:
             self.fallbacks = [self._unit(x) for x in problem.seeds[1:]]
         self.fallbacks_used = 0
         # optimizer.palm_repair: the palm alone first, from the start and from each fallback
-        self.repair_due = True
+        self.repair_due = self.repair_more = True
         self.repairs = []
 
     def _unit(self, x: np.ndarray) -> np.ndarray:
@@ -211,7 +211,7 @@ class CmaesSearch:
         self.best_u = np.clip(self.fallbacks.pop(0), 0.0, 1.0)
         self.popsize = int(self.settings.swarm_size)
         self.es = None
-        self.repair_due = True
+        self.repair_due = self.repair_more
 
     def _score(self, U: np.ndarray) -> np.ndarray:
         """Score search points U (N, n) (N exact evaluations): the best, the kept candidates
@@ -236,17 +236,38 @@ class CmaesSearch:
         """``optimizer.palm_repair`` > 0: before the first run from a start (the seed, or a
         fallback seed), its palm pose alone is searched until the grasp is feasible
         (:mod:`pinograsp.methods.palm_repair`, at most that many evaluations, the start's own
-        score included); the run then starts from the best point the repair found."""
+        score included); the run then starts from the best point the repair found.
+
+        With ``optimizer.palm_repair_all`` and an infeasible seed, every fallback seed but the
+        last (the contacts-first alternatives; the last is the approach seed) is repaired too,
+        and the search starts from the best feasible grasp any repair found; if none is, from
+        the seed's repaired point, the repaired alternatives its fallbacks (not repaired
+        again)."""
         self.repair_due = False
-        budget = min(int(getattr(self.settings, "palm_repair", 0)), until - self.evaluations)
+        per_seed = int(getattr(self.settings, "palm_repair", 0))
         floor = getattr(self.problem.evaluator, "floor", None)
-        if budget <= 0 or floor is None:
+        if per_seed <= 0 or floor is None:
             return
+        u, feasible = self._repair(per_seed, until, floor)
+        if feasible or not getattr(self.settings, "palm_repair_all", False):
+            self.best_u = u
+            return
+        self.repair_more = False  # the alternatives are repaired here, once
+        for i in range(len(self.fallbacks) - 1):
+            self.fallbacks[i], _ = self._repair(per_seed, until, floor, self.fallbacks[i])
+        if self.best_q < floor:  # else the search starts from the best any repair scored
+            self.best_u = u
+
+    def _repair(self, per_seed: int, until: int, floor: float, start=None):
+        """One palm repair from ``start`` (default: :attr:`best_u`): its best point and whether
+        it is feasible."""
         from .palm_repair import repair_palm
 
-        u, q, spent = repair_palm(self._score, self.best_u, budget, floor, self.rng)
-        self.best_u = u
+        start = self.best_u if start is None else np.clip(start, 0.0, 1.0)
+        budget = min(per_seed, until - self.evaluations)
+        u, q, spent = repair_palm(self._score, start, budget, floor, self.rng)
         self.repairs.append({"evaluations": spent, "feasible": bool(q >= floor)})
+        return u, q >= floor
 
     def candidates(self, U: np.ndarray) -> np.ndarray:
         """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
