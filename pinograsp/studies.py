@@ -470,7 +470,7 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
     """Validate every finished run of a study directory that has no validation yet; rewrite
     runs.csv and summary.md with the simulated success. Returns the rows."""
     from .files import write_text_atomic
-    from .validation import RunRecordError, validate_run_dir, validation_summary
+    from .validation import RunRecordError, validate_run_dir
 
     out_dir = Path(out_dir)
     runs_dir = out_dir / "runs"
@@ -480,9 +480,8 @@ def validate_study(out_dir: Path, base_dir: Path | None = None) -> list[dict]:
     for run_dir in sorted(p for p in runs_dir.iterdir() if (p / "result.json").is_file()):
         record = read_run_record(run_dir)
         if record.final is not None and record.validation is None:
-            out = validate_run_dir(run_dir, base_dir)
-            record.validation = validation_summary(out)
-            write_run_record(run_dir / "result.json", record)
+            validate_run_dir(run_dir, base_dir)  # writes the record's validation entry
+            record = read_run_record(run_dir)
         try:
             stored = validate_run_config(read_yaml(run_dir / "config.yaml")).model_dump()
         except (PinograspError, OSError):  # no gap for a run without a readable config

@@ -14,7 +14,7 @@ from pathlib import Path
 from .hands import Hand
 from .objects import GraspObject
 from .plan import GraspPlan
-from .record import GraspRecord, RunRecordError, read_run_record
+from .record import GraspRecord, RunRecordError, read_run_record, write_run_record
 from .sim.protocol import ValidationResult
 from .sim.validator import GraspValidator, settings_from_config, validator_for
 
@@ -67,7 +67,8 @@ def make_validator(config, hand: Hand, obj: GraspObject) -> GraspValidator:
 
 
 def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
-    """Validate the final grasp of a finished run; writes and returns ``validation.json``.
+    """Validate the final grasp of a finished run; writes and returns ``validation.json``, and
+    puts its summary into ``result.json``'s ``validation`` entry (both written atomically).
 
     Raises:
         RunRecordError: no result.json or config.yaml, a run that failed or holds no final grasp.
@@ -77,11 +78,14 @@ def validate_run_dir(run_dir: Path, base_dir: Path | None = None) -> dict:
     from .setup import load_hand_and_object
 
     run_dir = Path(run_dir)
-    final = read_run_record(run_dir).require_final(str(run_dir))
+    record = read_run_record(run_dir)
+    final = record.require_final(str(run_dir))
     config = validate_run_config(read_yaml(run_dir / "config.yaml"))
     hand, obj = load_hand_and_object(config, base_dir)  # no chart or evaluator needed
     validator = make_validator(config, hand, obj)
     plan, result = validate_grasp(validator, hand, final)
     out = validation_record(result, plan, hand)
     write_json_atomic(run_dir / "validation.json", out)
+    record.validation = validation_summary(out)
+    write_run_record(run_dir / "result.json", record)
     return out

@@ -46,6 +46,25 @@ def test_run_validates_its_final_grasp_and_records_the_plan(default_run, capsys)
     assert np.abs(forces.sum(axis=0)).max() < 1e-6  # they balance
 
 
+def test_validate_command_records_the_verdict_in_result_json(default_run, tmp_path):
+    """A run validated afterwards (pinograsp validate RUN_DIR) carries the verdict in its
+    record as a validated run does, so studies and tools/best_known.py can read it."""
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(default_run, run)
+    record = json.loads((run / "result.json").read_text())
+    del record["validation"]
+    (run / "result.json").write_text(json.dumps(record))
+    (run / "validation.json").unlink()
+    assert main(["validate", str(run)]) == 0
+    validation = json.loads((run / "validation.json").read_text())
+    recorded = json.loads((run / "result.json").read_text())["validation"]
+    assert recorded["holds"] == validation["holds"]
+    assert recorded["directions_held"] == validation["directions_held"]
+    assert recorded["settle_rotation_deg"] == validation["settle_rotation_deg"]
+
+
 def test_validate_command_reproduces_the_run_s_validation(default_run, capsys):
     before = json.loads((default_run / "validation.json").read_text())
     assert main(["validate", str(default_run)]) == 0
