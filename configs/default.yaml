@@ -1,7 +1,7 @@
 # pinograsp's defaults: the DLR/HIT II hand, the low-distortion chart (direction where the object
 # is star-shaped about its COM, else projection), the isotropy-rewarding objective, and CMA-ES
 # (cma, IPOP restarts) from the contacts-first seed grasp: better than the paper's PSO at the same 10,000
-# evaluations on both paper objects (p <= 4e-6, docs/best_known.md "Session 14"),
+# evaluations on both paper objects (p = 1.9e-6, docs/best_known.md "Session 15"),
 # moving the palm relative to the grasp centre (palm_coordinates; better on the duck, p = 0.006).
 # Point it at your own mesh:  pinograsp run configs/default.yaml --set object.path=my.stl --set object.scale=0.001
 name: default
@@ -15,12 +15,15 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # (pinograsp/contacts_first.py; an infeasible start is repaired by the search, two other
 # candidates and then the approach seed its fallbacks, fallback_after evaluations each), with a
 # step small enough to move corner contacts without losing them (cma_sigma 0.005): over 20
-# validated seeds, box median 0.2182 (session 12) -> 0.2709 (session 13) -> 0.2967, duck 0.1932
-# -> 0.2125 -> 0.2175 (docs/best_known.md "Session 14"); the seed search takes about 19 s
-# (one core)
+# validated seeds, box median 0.2182 (session 12) -> 0.2709 (session 13) -> 0.2967 -> 0.2962
+# (session 15, worst run 0.1970 -> 0.2212), duck 0.1932 -> 0.2125 -> 0.2175 -> 0.2180 (worst
+# 0.1693 -> 0.2014) (docs/best_known.md "Session 14", "Session 15"); the seed search takes about
+# 19 s (one core)
 seed_grasp: {method: contacts_first}
+# an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
+# most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15")
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,
-            palm_coordinates: grasp_centre, fallback_after: 1500}
+            palm_coordinates: grasp_centre, fallback_after: 1500, palm_repair: 800}
 # an unreachable candidate is scored by every check at the IK's closest configuration, not by its
 # reach shortfall alone (docs/evaluation.md; box median 0.1897 -> 0.2182 over 20 seeds, p = 0.03)
 feasibility: {check_unreachable: true}

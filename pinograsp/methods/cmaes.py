@@ -13,6 +13,14 @@ object frame (``object``), or relative to the grasp centre (``grasp_centre``,
 :mod:`pinograsp.methods.coordinates`: a rotation step turns the hand about its fingertips), the
 default configuration's choice since session 9 (``docs/best_known.md``).
 
+``optimizer.palm_repair`` (800 in ``configs/default.yaml``, 0 otherwise): an infeasible start's
+palm pose is searched alone first, its contacts (and so their epsilon) kept, until the grasp is
+feasible or that many evaluations are spent, and the search starts from the best point the repair
+found; likewise each fallback seed (:mod:`pinograsp.methods.palm_repair`; the fallback window
+``optimizer.fallback_after`` does not count the repair's evaluations). A feasible start costs one
+evaluation. With ``optimizer.palm_repair_all`` the alternatives are repaired at once and the best
+feasible repair is the start (measured worse, off; ``docs/best_known.md`` "Session 15").
+
 ``optimizer.palm_polish`` (0, off, by default): the last that many evaluations search the palm
 pose of the best feasible grasp alone, its contacts kept (:mod:`pinograsp.methods.palm_polish`;
 1,500 of the 10,000 on the default configuration changed the 40 finals of the session-14 study
