@@ -31,6 +31,22 @@ def allegro_left():
     return pg.load_hand("allegro_left")
 
 
+@pytest.fixture(scope="module")
+def box(dlr):
+    """The DLR/HIT II's evaluator on the paper's parallelepiped: direction chart, weighted
+    objective, the defaults otherwise (one per test module; a module may define its own
+    ``box``, as tests/test_tools_contracted_start.py does)."""
+    from pinograsp.charts import make_chart
+    from pinograsp.evaluation import GraspEvaluator
+    from pinograsp.objectives import Objective
+    from pinograsp.objects import load_object
+
+    obj = load_object("parallelepiped")
+    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
+    yield ev
+    ev.close()
+
+
 @pytest.fixture(scope="session", params=["dlr_hit2", "allegro_right", "allegro_left"])
 def any_hand(request):
     return pg.load_hand(request.param)

@@ -16,14 +16,6 @@ from pinograsp.quality import ferrari_canny
 from pinograsp.seed import approach_seed_grasp, census_seed_grasp
 
 
-@pytest.fixture(scope="module")
-def box(dlr):
-    obj = load_object("parallelepiped")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    yield ev
-    ev.close()
-
-
 def _by_hand(ev, seed: int, poses: int, removed_face: int | None = None):
     """The census written out pose by pose (scipy's qhull epsilon, one pose at a time):
     (the best epsilon, its (t, R, contact points), the number of candidate poses)."""

@@ -21,14 +21,6 @@ SMALL = {"sets": 1, "assignments": 2, "screen_rotations": 200, "fit_evaluations"
          "hand_free_evaluations": 300, "hand_free": SEARCH}
 
 
-@pytest.fixture(scope="module")
-def box(dlr):
-    obj = load_object("parallelepiped")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    yield ev
-    ev.close()
-
-
 def test_candidates_are_the_sets_contacts_assigned_to_the_fingers(box):
     cands = contacts_first_candidates(box, np.random.default_rng(2), max_palm_offset=0.1, **SMALL)
     again = contacts_first_candidates(box, np.random.default_rng(2), max_palm_offset=0.1, **SMALL)

@@ -7,21 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from pinograsp.charts import make_chart
-from pinograsp.evaluation import GraspEvaluator
 from pinograsp.hand_free import best_contact_sets, hand_free_epsilons
-from pinograsp.objectives import Objective
-from pinograsp.objects import load_object
 from pinograsp.quality import ferrari_canny
 from pinograsp.resources import best_known_dir
-
-
-@pytest.fixture(scope="module")
-def box(dlr):
-    obj = load_object("parallelepiped")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    yield ev
-    ev.close()
 
 
 def test_a_feasible_grasps_hand_free_epsilon_is_its_epsilon(box):

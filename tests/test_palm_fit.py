@@ -10,21 +10,9 @@ import pytest
 from conftest import assert_close
 from scipy.spatial.transform import Rotation
 
-from pinograsp.charts import make_chart
-from pinograsp.evaluation import GraspEvaluator
-from pinograsp.objectives import Objective
-from pinograsp.objects import load_object
 from pinograsp.palm_fit import COST_PER_M2, LINK_MARGIN, LinkSamples, PalmFitter
 from pinograsp.resources import best_known_dir
 from pinograsp.spatial import PalmPose
-
-
-@pytest.fixture(scope="module")
-def box(dlr):
-    obj = load_object("parallelepiped")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    yield ev
-    ev.close()
 
 
 @pytest.fixture(scope="module")
