@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from pinograsp.config import validate_run_config
-from pinograsp.hand_free import _climbs, hand_free_epsilons
+from pinograsp.hand_free import climb_contact_sets, hand_free_epsilons
 from pinograsp.seed import SEED_DEFAULTS, surface_samples
 from pinograsp.setup import build_setup
 
@@ -41,11 +41,11 @@ def main() -> None:
             eps = hand_free_epsilons(ev, starts)
             first = np.argsort(-eps, kind="stable")[:climbs]
             t0 = time.perf_counter()
-            together = _climbs(ev, starts[first], eps[first], np.random.default_rng(seed), evaluations,
+            together = climb_contact_sets(ev, starts[first], eps[first], np.random.default_rng(seed), evaluations,
                                10, 0.03)
             t1 = time.perf_counter()
             one_rng = np.random.default_rng(seed)
-            alone = [_climbs(ev, s[None], e[None], one_rng, evaluations, 10, 0.03)
+            alone = [climb_contact_sets(ev, s[None], e[None], one_rng, evaluations, 10, 0.03)
                      for s, e in zip(starts[first], eps[first], strict=True)]
             t2 = time.perf_counter()
             same = np.array_equal(together[1], np.concatenate([e for _, e in alone]))

@@ -93,10 +93,11 @@ def best_contact_sets(
     eps = hand_free_epsilons(evaluator, starts)
     if climbs > 0:
         first = np.argsort(-eps, kind="stable")[:climbs]
-        starts, eps = _climbs(evaluator, starts[first], eps[first], rng, climb_evaluations, 10,
-                              climb_sigma)
+        starts, eps = climb_contact_sets(evaluator, starts[first], eps[first], rng,
+                                         climb_evaluations, 10, climb_sigma)
     last = np.argsort(-eps, kind="stable")[:sets]
-    coords, eps = _climbs(evaluator, starts[last], eps[last], rng, evaluations, popsize, sigma)
+    coords, eps = climb_contact_sets(evaluator, starts[last], eps[last], rng, evaluations,
+                                     popsize, sigma)
     found = []
     for c, e in zip(coords, eps, strict=True):
         surface = evaluator.chart.map(c.reshape(F, dim))
@@ -104,10 +105,19 @@ def best_contact_sets(
     return sorted(found, key=lambda s: -s.epsilon)
 
 
-def _climbs(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma):
+def climb_contact_sets(
+    evaluator: GraspEvaluator,
+    starts: np.ndarray,
+    start_epsilons: np.ndarray,
+    rng: np.random.Generator,
+    evaluations: int,
+    popsize: int,
+    sigma: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """CMA-ES (``cma``, in the chart's box) from each start (k, F·dim) on the hand-free epsilon,
-    ``evaluations`` each: the best coordinates (k, F·dim) and epsilons (k,) each climb saw (its
-    start's if nothing was better). The climbs are independent (one ``cma`` seed each, drawn from
+    ``evaluations`` each, population ``popsize``, first step ``sigma`` (a fraction of the mean
+    width of the chart's box): the best coordinates (k, F·dim) and epsilons (k,) each climb saw
+    (its start's, ``start_epsilons``, if nothing was better). The climbs are independent (one ``cma`` seed each, drawn from
     ``rng`` in order) but step in lockstep, their generations scored in one batch: a batch of 160
     sets costs about a quarter of ten batches of 16 (``docs/performance.md``, session 14)."""
     import cma

@@ -59,7 +59,7 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     from pinograsp.seed import surface_samples
 
     calls = []
-    real = hf._climbs
+    real = hf.climb_contact_sets
 
     def spy(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma):
         out = real(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma)
@@ -67,7 +67,7 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
                       out))
         return out
 
-    monkeypatch.setattr(hf, "_climbs", spy)
+    monkeypatch.setattr(hf, "climb_contact_sets", spy)
     kw = dict(sets=2, samples=40, evaluations=200, popsize=12, sigma=0.01, climbs=5,
               climb_evaluations=150, climb_sigma=0.04)
     found = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
@@ -84,7 +84,7 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     assert [s.epsilon for s in found] == sorted(out2[1], reverse=True)
     assert found[0].epsilon >= end_eps1.max()  # the polish keeps the best
     assert np.all(end_eps1 >= eps1)  # a climb never ends below its start
-    monkeypatch.setattr(hf, "_climbs", real)
+    monkeypatch.setattr(hf, "climb_contact_sets", real)
     again = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
     assert [s.epsilon for s in again] == [s.epsilon for s in found]
 
@@ -93,17 +93,17 @@ def test_climbs_in_lockstep_are_the_climbs_one_by_one(box):
     """The lockstep climbs (one batch a generation) are, bit for bit, the same climbs run one
     after the other (each on its own cma seed and random stream), and leave numpy's global
     generator as they found it."""
-    from pinograsp.hand_free import _climbs
+    from pinograsp.hand_free import climb_contact_sets
 
     rng = np.random.default_rng(8)
     starts = rng.uniform(box.lower[:10], box.upper[:10], (4, 10))
     start_eps = hand_free_epsilons(box, starts)
     np.random.seed(123)  # noqa: NPY002
     before = np.random.get_state()[1].copy()  # noqa: NPY002
-    together = _climbs(box, starts, start_eps, np.random.default_rng(1), 120, 8, 0.05)
+    together = climb_contact_sets(box, starts, start_eps, np.random.default_rng(1), 120, 8, 0.05)
     assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002
     one_rng = np.random.default_rng(1)
-    alone = [_climbs(box, s[None], e[None], one_rng, 120, 8, 0.05)
+    alone = [climb_contact_sets(box, s[None], e[None], one_rng, 120, 8, 0.05)
              for s, e in zip(starts, start_eps, strict=True)]
     assert np.array_equal(together[0], np.vstack([c for c, _ in alone]))
     assert np.array_equal(together[1], np.concatenate([e for _, e in alone]))
