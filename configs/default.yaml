@@ -17,9 +17,11 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # step small enough to move corner contacts without losing them (cma_sigma 0.005): over 20
 # validated seeds, box median 0.2182 (session 12) -> 0.2709 (session 13) -> 0.2967 -> 0.2962
 # (session 15, worst run 0.1970 -> 0.2212), duck 0.1932 -> 0.2125 -> 0.2175 -> 0.2180 (worst
-# 0.1693 -> 0.2014) (docs/best_known.md "Session 14", "Session 15"); the seed search takes about
-# 19 s (one core)
-seed_grasp: {method: contacts_first}
+# 0.1693 -> 0.2014) with the palm repair below; six finger assignments a contact set with fits
+# twice as long make most starts feasible (box 8 -> 14 of 20, duck 5 -> 19): duck median 0.2211
+# (worst 0.2139; p = 0.03 against session 14), box 0.2953 (docs/best_known.md "Session 15"); the
+# seed search takes about 25 s (one core)
+seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
 # most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15")
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,

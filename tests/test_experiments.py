@@ -22,8 +22,11 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 FAST_SET = "optimizer.max_evaluations=210"
 # a small hand-free search for runs of the default configuration whose test is not about the
 # contacts-first start (it is most of a short run's time)
+# a small seed stage for default-configuration tests not about it (the hand-free search, and
+# the session-14 default's 4 assignments with fits of 500)
 QUICK_HAND_FREE = ["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
-                   "seed_grasp.hand_free_evaluations=300"]
+                   "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
+                   "seed_grasp.fit_evaluations=500"]
 FAST = ["--set", FAST_SET]
 # seeds whose seed-grasp search is short (the search is random trial and error)
 QUICK_SEED = {"paper_parallelepiped": 4, "paper_duck": 5}
