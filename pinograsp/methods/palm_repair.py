@@ -2,11 +2,11 @@
 
 The contacts-first start (:mod:`pinograsp.contacts_first`) fits a palm pose to the best hand-free
 contact sets with a cheap proxy of the checks, so its best candidate is often infeasible by a
-millimetre or two (a fingertip short of its contact, a distal link in the object: 13 of the 20
+millimetre or two (a fingertip short of its contact, a distal link in the object: 12 of the 20
 box starts and 15 of the 20 duck starts of the session-14 default). A search that moves contacts
 and palm together repairs most of them, but the contacts it gives up on the way take epsilon with
 them (box seed 105: a start whose contacts have epsilon 0.287 ended at Q 0.222 after a fallback).
-Searching the palm pose alone first keeps the contacts, and so their epsilon: on the same 28
+Searching the palm pose alone first keeps the contacts, and so their epsilon: on the same 27
 infeasible starts, a CMA-ES on the palm alone made 16 feasible within 1,100 evaluations, most
 within 600 (``docs/best_known.md``, "Session 15").
 
