@@ -297,6 +297,12 @@ class SeedGraspConfig(ConfigSection):
         SEED_DEFAULTS["hand_free_sigma"], gt=0, le=1, description="contacts_first: first step "
         "of the contact sets' last climbs, a fraction of the chart's box"
     )
+    hand_free_patches: float | None = Field(
+        SEED_DEFAULTS["hand_free_patches"], gt=0, lt=180, description="contacts_first: [deg] "
+        "the contact sets' last climbs keep each contact on the smooth patch it starts on (a "
+        "step across an edge sharper than this puts it on the edge; pinograsp.surface_patches; "
+        "null: contacts move freely)"
+    )
     fit_evaluations: int = Field(
         SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
         "each of a palm fit's two climbs"
@@ -378,6 +384,12 @@ class OptimizerConfig(ConfigSection):
         False, description="cmaes with palm_repair: an infeasible start's fallback seeds (all "
         "but the last, the approach seed) are palm-repaired too, and the search starts from "
         "the best feasible grasp any repair found"
+    )
+    contact_patches: float | None = Field(
+        None, gt=0, lt=180, description="cmaes: [deg] each contact is kept on the smooth patch "
+        "(faces joined across edges of a dihedral angle below this) its run starts on; a step "
+        "the chart maps across a sharper edge puts the contact on the edge instead "
+        "(pinograsp.surface_patches; null: contacts move freely)"
     )
     fallback_after: int = Field(
         4000, ge=1, description="cmaes: with fallback seeds (seed_grasp.method census or "

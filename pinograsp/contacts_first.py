@@ -96,8 +96,8 @@ def contacts_first_candidates(
         hand_free_evaluations: hand-free evaluations of each set's (last) climb.
         hand_free: the hand-free search's other arguments
             (:func:`~pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
-            ``climb_evaluations``, ``sigma``); by default :data:`pinograsp.seed.SEED_DEFAULTS`'
-            ``hand_free_*``.
+            ``climb_evaluations``, ``sigma``, ``patches``); by default
+            :data:`pinograsp.seed.SEED_DEFAULTS`' ``hand_free_*``.
     """
     hand = evaluator.hand
     if hand.ik_kind != "dlr_analytic":

@@ -70,6 +70,7 @@ def best_contact_sets(
     climbs: int = SEED_DEFAULTS["hand_free_climbs"],
     climb_evaluations: int = SEED_DEFAULTS["hand_free_climb_evaluations"],
     climb_sigma: float = 0.03,
+    patches: float | None = None,
 ) -> list[ContactSet]:
     """The best hand-free contact sets (module docstring), largest epsilon first; the defaults
     are the run's (:data:`pinograsp.seed.SEED_DEFAULTS`).
@@ -86,6 +87,9 @@ def best_contact_sets(
             best samples are first climbed for ``climb_evaluations`` each (population 10, first
             step ``climb_sigma``), and the ``sets`` best of those are climbed again (a polish
             with a small ``sigma``: the epsilon's maxima are sharp, on edges and corners).
+        patches: [deg] the last climbs keep each contact on the smooth patch it starts on
+            (:class:`~pinograsp.surface_patches.PatchKeeper`: a step across an edge sharper than
+            this puts the contact on the edge); None: contacts move freely.
     """
     F, dim = evaluator.n_fingers, evaluator.dim
     drawn = surface_samples(evaluator, rng, samples * F)  # fewer where a chart removes a face
@@ -97,7 +101,7 @@ def best_contact_sets(
                                          climb_evaluations, 10, climb_sigma)
     last = np.argsort(-eps, kind="stable")[:sets]
     coords, eps = climb_contact_sets(evaluator, starts[last], eps[last], rng, evaluations,
-                                     popsize, sigma)
+                                     popsize, sigma, patches)
     found = []
     for c, e in zip(coords, eps, strict=True):
         surface = evaluator.chart.map(c.reshape(F, dim))
@@ -113,20 +117,29 @@ def climb_contact_sets(
     evaluations: int,
     popsize: int,
     sigma: float,
+    patches: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """CMA-ES (``cma``, in the chart's box) from each start (k, F·dim) on the hand-free epsilon,
     ``evaluations`` each, population ``popsize``, first step ``sigma`` (a fraction of the mean
     width of the chart's box): the best coordinates (k, F·dim) and epsilons (k,) each climb saw
     (its start's, ``start_epsilons``, if nothing was better). The climbs are independent (one ``cma`` seed each, drawn from
     ``rng`` in order) but step in lockstep, their generations scored in one batch: a batch of 160
-    sets costs about a quarter of ten batches of 16 (``docs/performance.md``, session 14)."""
+    sets costs about a quarter of ten batches of 16 (``docs/performance.md``, session 14).
+    ``patches`` [deg]: each climb keeps its contacts on the smooth patches its start's are on
+    (:class:`~pinograsp.surface_patches.PatchKeeper`; ``cma`` is told the asked points, scored
+    where the keeper put them, and the best coordinates are the kept ones)."""
     import cma
 
     F, dim = evaluator.n_fingers, evaluator.dim
     lower, upper = evaluator.lower[: F * dim], evaluator.upper[: F * dim]
     best_c = np.array(starts, float)
     best_e = np.array(start_epsilons, float)
-    searches, streams = [], []
+    searches, streams, keepers = [], [], []
+    if patches is not None:
+        from .surface_patches import PatchKeeper, smooth_patches
+
+        labels = smooth_patches(evaluator.object, patches)
+        keepers = [PatchKeeper(evaluator, start, patches, labels) for start in best_c]
     outside = np.random.get_state()  # noqa: NPY002 (cma's generator, restored below)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cma's notes on flat fitness and restarts
@@ -150,15 +163,17 @@ def climb_contact_sets(
         active = [i for i, es in enumerate(searches) if not es.stop()]
         while active:
             asked = [np.array(step(i, lambda es: es.ask())) for i in active]
-            e_all = hand_free_epsilons(evaluator, np.vstack(asked))
+            scored = [keepers[i](X) for i, X in zip(active, asked, strict=True)] if keepers \
+                else asked
+            e_all = hand_free_epsilons(evaluator, np.vstack(scored))
             at = 0
-            for i, X in zip(active, asked, strict=True):
+            for i, X, C in zip(active, asked, scored, strict=True):
                 e = e_all[at: at + len(X)]
                 at += len(X)
                 step(i, lambda es, X=X, e=e: es.tell(X, (-e).tolist()))
                 k = int(np.argmax(e))
                 if e[k] > best_e[i]:
-                    best_c[i], best_e[i] = X[k], float(e[k])
+                    best_c[i], best_e[i] = C[k], float(e[k])
             active = [i for i in active if not searches[i].stop()]
     np.random.set_state(outside)  # noqa: NPY002
     return best_c, best_e

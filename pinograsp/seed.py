@@ -49,6 +49,8 @@ SEED_DEFAULTS = {
     "hand_free_climbs": 16,
     "hand_free_climb_evaluations": 600,
     "hand_free_sigma": 0.01,
+    # [deg] the last climbs keep each contact on its smooth patch (pinograsp.surface_patches)
+    "hand_free_patches": None,
     "fit_evaluations": 500,
     # [m] the largest total violation of a contacts-first start the search is left to repair
     # (None: any, the approach seed its fallback; session 13 had 2 mm, docs/best_known.md)
@@ -61,7 +63,7 @@ SEED_DEFAULTS = {
 #: the hand-free search's settings beyond ``hand_free_evaluations`` (``SEED_DEFAULTS`` and the
 #: configuration name them ``hand_free_<name>``; :func:`pinograsp.hand_free.best_contact_sets`
 #: takes them as ``<name>``)
-HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma")
+HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma", "patches")
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -209,7 +211,7 @@ def find_seed_grasp(
             falls back on before the approach seed.
         hand_free: ``contacts_first``: more arguments of the hand-free search
             (:func:`pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
-            ``climb_evaluations``, ``sigma``).
+            ``climb_evaluations``, ``sigma``, ``patches``).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.

@@ -61,10 +61,13 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     calls = []
     real = hf.climb_contact_sets
 
-    def spy(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma):
-        out = real(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma)
+    patches = []
+
+    def spy(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma, kept=None):
+        out = real(evaluator, starts, start_epsilons, rng, evaluations, popsize, sigma, kept)
         calls.append((np.array(starts), np.array(start_epsilons), evaluations, popsize, sigma,
                       out))
+        patches.append(kept)
         return out
 
     monkeypatch.setattr(hf, "climb_contact_sets", spy)
@@ -87,6 +90,9 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     monkeypatch.setattr(hf, "climb_contact_sets", real)
     again = hf.best_contact_sets(box, np.random.default_rng(3), **kw)
     assert [s.epsilon for s in again] == [s.epsilon for s in found]
+    monkeypatch.setattr(hf, "climb_contact_sets", spy)
+    hf.best_contact_sets(box, np.random.default_rng(3), **kw, patches=45.0)
+    assert patches == [None, None, None, 45.0]  # the polish keeps the patches, not the climbs
 
 
 def test_climbs_in_lockstep_are_the_climbs_one_by_one(box):
@@ -108,3 +114,28 @@ def test_climbs_in_lockstep_are_the_climbs_one_by_one(box):
     assert np.array_equal(together[0], np.vstack([c for c, _ in alone]))
     assert np.array_equal(together[1], np.concatenate([e for _, e in alone]))
     assert np.all(together[1] >= start_eps) and np.any(together[1] > start_eps)
+
+
+def test_climbs_that_keep_contacts_on_their_patches_reach_the_edges(box):
+    """From the best-known box grasp's contacts pulled a quarter of the way in (epsilon 0.239),
+    300 evaluations climb to 0.294-0.298 with each contact kept on its face, 0.285-0.290 free
+    (a step off an edge turns its normal by 90 degrees); the kept climb ends on its start's
+    faces, and passes patches on to the last climbs only."""
+    from pinograsp.contacts_first import pulled
+    from pinograsp.hand_free import ContactSet, climb_contact_sets
+    from pinograsp.surface_patches import PatchKeeper
+
+    ref = json.loads((best_known_dir() / "dlr_hit2__parallelepiped.json").read_text())
+    coords = np.array(ref["feasible"]["x"])[:10].reshape(5, 2)
+    s = box.chart.map(coords)
+    start = pulled(box, ContactSet(0.3095, coords, s.points, s.normals), 0.25).coords.ravel()
+    start_eps = hand_free_epsilons(box, start[None])
+    keeper = PatchKeeper(box, start, 60.0)
+    for seed in (0, 1):
+        free = climb_contact_sets(box, start[None], start_eps, np.random.default_rng(seed), 300,
+                                  16, 0.01)
+        kept = climb_contact_sets(box, start[None], start_eps, np.random.default_rng(seed), 300,
+                                  16, 0.01, patches=60.0)
+        assert kept[1][0] > free[1][0] + 0.003
+        assert np.array_equal(keeper(kept[0]), kept[0])  # on the start's faces
+        assert hand_free_epsilons(box, kept[0])[0] == pytest.approx(kept[1][0], abs=1e-12)

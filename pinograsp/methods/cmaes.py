@@ -21,6 +21,13 @@ found; likewise each fallback seed (:mod:`pinograsp.methods.palm_repair`; the fa
 evaluation. With ``optimizer.palm_repair_all`` the alternatives are repaired at once and the best
 feasible repair is the start (measured worse, off; ``docs/best_known.md`` "Session 15").
 
+``optimizer.contact_patches`` [deg] (null, off, by default; 60 in ``configs/default.yaml``): each
+run (the start, an IPOP restart, a fallback seed) fixes the smooth patch each finger's contact is
+on, and a candidate whose contact the chart maps across a sharper edge has it put on the edge
+instead (:class:`~pinograsp.surface_patches.PatchKeeper`; ``cma`` is told the asked point with
+the kept candidate's score). On the box the best contacts sit on its edges
+(``docs/evaluation.md``, "Contacts kept on their patches").
+
 ``optimizer.palm_polish`` (0, off, by default): the last that many evaluations search the palm
 pose of the best feasible grasp alone, its contacts kept (:mod:`pinograsp.methods.palm_polish`;
 1,500 of the 10,000 on the default configuration changed the 40 finals of the session-14 study
@@ -175,6 +182,11 @@ class CmaesSearch:
             centre = np.full(n, 0.5)
         else:
             centre = self._unit(start)
+        # optimizer.contact_patches: each contact kept on the smooth patch its run starts on
+        self.patch_angle = getattr(settings, "contact_patches", None)
+        if getattr(problem, "evaluator", None) is None:
+            self.patch_angle = None
+        self.keeper, self._patch_labels = None, None
         self.best_u, self.best_q = np.clip(centre, 0.0, 1.0), -np.inf
         self.best_x = self.candidates(self.best_u[None])[0]
         self.evaluations, self.history, self.restarts = 0, [], 0
@@ -219,6 +231,7 @@ class CmaesSearch:
         self.best_u = np.clip(self.fallbacks.pop(0), 0.0, 1.0)
         self.popsize = int(self.settings.swarm_size)
         self.es = None
+        self.keeper = None  # the next run's start sets the patches
         self.repair_due = self.repair_more
 
     def _score(self, U: np.ndarray) -> np.ndarray:
@@ -278,9 +291,25 @@ class CmaesSearch:
         return u, q >= floor
 
     def candidates(self, U: np.ndarray) -> np.ndarray:
-        """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n)."""
+        """Search points (N, n) in [0, 1]^n -> the problem's candidates (N, n); with
+        ``optimizer.contact_patches``, each contact kept on its run's start's patch
+        (:class:`~pinograsp.surface_patches.PatchKeeper`)."""
         Y = self.lower + np.clip(U, 0.0, 1.0) * self.span
-        return Y if self.coordinates is None else self.coordinates.candidates(Y)
+        X = Y if self.coordinates is None else self.coordinates.candidates(Y)
+        return X if self.keeper is None else self.keeper(X)
+
+    def _keep_patches(self) -> None:
+        """A new run (first, restart or fallback): its start's contacts set the patches."""
+        if self.patch_angle is None:
+            return
+        from ..surface_patches import PatchKeeper, smooth_patches
+
+        evaluator = self.problem.evaluator
+        if self._patch_labels is None:
+            self._patch_labels = smooth_patches(evaluator.object, self.patch_angle)
+        self.keeper = None
+        start = self.candidates(self.best_u[None])[0]
+        self.keeper = PatchKeeper(evaluator, start, self.patch_angle, self._patch_labels)
 
     def snapshot(self) -> OptimizationResult:
         return OptimizationResult(
@@ -318,6 +347,7 @@ class CmaesSearch:
                 if self.evaluations >= until:
                     break
             if self.es is None:
+                self._keep_patches()
                 options = {
                     "maxstd": np.full(len(self.best_u), 1.0 / 3.0),  # as with bounds [0, 1]
                     "popsize": self.popsize,
