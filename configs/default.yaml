@@ -20,12 +20,18 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # 0.1693 -> 0.2014) with the palm repair below; six finger assignments a contact set with fits
 # twice as long make most starts feasible (box 8 -> 14 of 20, duck 5 -> 19): duck median 0.2211
 # (worst 0.2139; p = 0.03 against session 14), box 0.2953 (docs/best_known.md "Session 15"); the
-# seed search takes about 25 s (one core)
-seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000}
+# seed search takes about 25 s (one core); the contact sets' last hand-free climbs keep each
+# contact on its face (hand_free_patches, below)
+seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
-# most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15")
+# most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15");
+# each contact stays on the smooth patch it starts on, a step across an edge sharper than 60
+# degrees putting it on the edge (contact_patches; pinograsp/surface_patches.py): over 40 box
+# seeds 27 better than without (p = 0.006), median 0.2971 -> 0.2998; with hand_free_patches
+# 0.3054, 40 of 40 holding (docs/best_known.md "Session 16"); the duck is one smooth patch
 optimizer: {method: cmaes, max_evaluations: 10000, swarm_size: 42, cma_sigma: 0.005,
-            palm_coordinates: grasp_centre, fallback_after: 1500, palm_repair: 800}
+            palm_coordinates: grasp_centre, fallback_after: 1500, palm_repair: 800,
+            contact_patches: 60}
 # an unreachable candidate is scored by every check at the IK's closest configuration, not by its
 # reach shortfall alone (docs/evaluation.md; box median 0.1897 -> 0.2182 over 20 seeds, p = 0.03)
 feasibility: {check_unreachable: true}

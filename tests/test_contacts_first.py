@@ -159,7 +159,8 @@ def test_the_hand_free_search_gets_its_settings(box, monkeypatch):
 
     monkeypatch.setattr(cf, "best_contact_sets", spy_sets)
     contacts_first_seed_grasp(box, np.random.default_rng(5), 600, contact_sets=3,
-                              hand_free_evaluations=77, hand_free={"climbs": 5, "sigma": 0.02})
-    assert seen == {"sets": 3, "evaluations": 77, "climbs": 5, "sigma": 0.02,
+                              hand_free_evaluations=77, hand_free={"climbs": 5, "sigma": 0.02,
+                                                                   "patches": 45.0})
+    assert seen == {"sets": 3, "evaluations": 77, "climbs": 5, "sigma": 0.02, "patches": 45.0,
                     "samples": SEED_DEFAULTS["hand_free_samples"],
                     "climb_evaluations": SEED_DEFAULTS["hand_free_climb_evaluations"]}

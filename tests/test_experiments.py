@@ -694,12 +694,12 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.repairable_violation=0.004", "seed_grasp.alternatives=5",
                    "seed_grasp.hand_free_samples=33", "seed_grasp.hand_free_climbs=3",
                    "seed_grasp.hand_free_climb_evaluations=44", "seed_grasp.hand_free_sigma=0.02",
-                   "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
+                   "seed_grasp.hand_free_patches=30", "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
                     "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5,
                     "search": {"samples": 33, "climbs": 3, "climb_evaluations": 44,
-                                "sigma": 0.02}}
+                                "sigma": 0.02, "patches": 30.0}}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,

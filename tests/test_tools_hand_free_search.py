@@ -32,7 +32,9 @@ def test_the_table_holds_each_settings_best_epsilon(capsys):
         ("parallelepiped", "3", "configuration"), ("parallelepiped", "3", "session 13")]
     config, base = load_run_config(ROOT / "configs" / "default.yaml", SMALL)
     setup = build_setup(config, base)
-    small = dict(samples=20, climbs=2, climb_evaluations=40, evaluations=60, sigma=0.02)
+    small = dict(samples=20, climbs=2, climb_evaluations=40, evaluations=60, sigma=0.02,
+                 patches=config.seed_grasp.hand_free_patches)  # configs/default.yaml's (60)
+    assert small["patches"] == 60.0
     for row, settings in zip(rows, (small, SESSION_13), strict=True):
         found = best_contact_sets(setup.evaluator, np.random.default_rng(3), 1, **settings)
         assert float(row[3]) == pytest.approx(found[0].epsilon, abs=5e-5)
