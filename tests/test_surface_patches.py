@@ -147,3 +147,25 @@ def test_a_fallback_start_gets_its_own_patches(box, reference_x):
     X = np.vstack(seen[firsts[1]:])
     faces = box.chart.map(X[:, : F * DIM].reshape(-1, DIM)).faces.reshape(len(X), F)
     assert np.array_equal(keeper.labels[faces], np.tile(keeper.finger_patches, (len(X), 1)))
+
+
+def test_an_ipop_restart_keeps_the_best_grasps_patches(box, reference_x):
+    """A flat objective makes ``cma`` stop and restart from the best point it asked for, whose
+    own contacts (before the keeper) often lie across an edge: the restarted runs keep the
+    patches of the kept best grasp, which are the start's."""
+    keeper = PatchKeeper(box, reference_x, 60.0)
+    seen: list[np.ndarray] = []
+
+    def flat(X):
+        seen.append(np.array(X))
+        return np.zeros(len(X))
+
+    settings = OptimizerConfig(method="cmaes", max_evaluations=600, swarm_size=12,
+                               cma_sigma=0.005, contact_patches=60.0)
+    problem = BoxProblem(box.lower, box.upper, flat, budget=600, seeds=reference_x[None],
+                         evaluator=box)
+    result = run_method(problem, settings, np.random.default_rng(4))
+    assert result.info["restarts"] >= 1
+    X = np.vstack(seen)
+    faces = box.chart.map(X[:, : F * DIM].reshape(-1, DIM)).faces.reshape(len(X), F)
+    assert np.array_equal(keeper.labels[faces], np.tile(keeper.finger_patches, (len(X), 1)))

@@ -299,7 +299,11 @@ class CmaesSearch:
         return X if self.keeper is None else self.keeper(X)
 
     def _keep_patches(self) -> None:
-        """A new run (first, restart or fallback): its start's contacts set the patches."""
+        """A new run (first, restart or fallback): its start's contacts set the patches. The
+        start is the candidate of :attr:`best_u` as the current keeper gives it: after an IPOP
+        restart the kept best grasp (:attr:`best_u` is the point ``cma`` asked for, whose own
+        contacts may lie across an edge); at the first run and after a fallback there is no
+        keeper, and the start is as given."""
         if self.patch_angle is None:
             return
         from ..surface_patches import PatchKeeper, smooth_patches
@@ -307,7 +311,6 @@ class CmaesSearch:
         evaluator = self.problem.evaluator
         if self._patch_labels is None:
             self._patch_labels = smooth_patches(evaluator.object, self.patch_angle)
-        self.keeper = None
         start = self.candidates(self.best_u[None])[0]
         self.keeper = PatchKeeper(evaluator, start, self.patch_angle, self._patch_labels)
 
