@@ -307,6 +307,20 @@ class SeedGraspConfig(ConfigSection):
         SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
         "each of a palm fit's two climbs"
     )
+    fit_prefits: int | None = Field(
+        SEED_DEFAULTS["fit_prefits"], ge=1, description="contacts_first: the best-screened "
+        "finger assignments of a contact set fitted briefly first, the assignments of least "
+        "brief-fit cost fitted again (pinograsp.contacts_first); null: the screen alone chooses"
+    )
+    fit_prefit_evaluations: int = Field(
+        SEED_DEFAULTS["fit_prefit_evaluations"], ge=1, description="contacts_first: cost "
+        "evaluations of each brief fit (fit_prefits)"
+    )
+    fit_tips: bool = Field(
+        SEED_DEFAULTS["fit_tips"], description="contacts_first: the palm fits' link cost also "
+        "keeps the fingertips and the distal links' outer halves off other fingers "
+        "(pinograsp.palm_fit)"
+    )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
         "largest total violation of an infeasible best candidate that is still the start (the "

@@ -12,7 +12,13 @@ topology of the best grasps known (``docs/best_known.md``). This start goes the 
    (:meth:`pinograsp.palm_fit.PalmFitter.screen`: the least over ``screen_rotations`` random
    rotations); the
    ``assignments`` best are fitted again with the links kept out of the object and apart (two
-   climbs: from the screening's rotation and from a random one);
+   climbs: from the screening's rotation and from a random one). With ``prefits``, the
+   ``prefits`` best-screened assignments are first fitted briefly (one climb of
+   ``prefit_evaluations`` with the links, from the screening's rotation) and the
+   ``assignments`` of least brief-fit cost are the ones fitted again, from where the brief fit
+   ended: the screen (reach alone, at offset 0) ranked the assignment that puts the box's
+   best-known contact arrangement within reach 10th of 120 (seed 104, ``docs/best_known.md``,
+   "Session 17");
 3. the resulting ``sets`` × ``pulls`` × ``assignments`` candidates (each set as found and pulled
    in, :func:`pulled`) are returned ordered by their fit's cost
    for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
@@ -37,7 +43,7 @@ from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
 from .palm_fit import PalmFitter
-from .seed import HAND_FREE_SETTINGS, SEED_DEFAULTS
+from .seed import FIT_SETTINGS, HAND_FREE_SETTINGS, SEED_DEFAULTS
 from .spatial import PalmPose
 
 #: the most finger assignments screened per contact set (beyond F!, a random sample)
@@ -78,6 +84,7 @@ def contacts_first_candidates(
     pulls: tuple[float, ...] = (0.0, 0.25),
     hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
     hand_free: dict | None = None,
+    fit: dict | None = None,
 ) -> list[ContactsFirstCandidate]:
     """The contacts-first candidates (module docstring), lowest fit cost first.
 
@@ -98,6 +105,9 @@ def contacts_first_candidates(
             (:func:`~pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
             ``climb_evaluations``, ``sigma``, ``patches``); by default
             :data:`pinograsp.seed.SEED_DEFAULTS`' ``hand_free_*``.
+        fit: the palm fits' other settings (module docstring): ``prefits`` (None: none),
+            ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`); by
+            default :data:`pinograsp.seed.SEED_DEFAULTS`' ``fit_*``.
     """
     hand = evaluator.hand
     if hand.ik_kind != "dlr_analytic":
@@ -106,7 +116,9 @@ def contacts_first_candidates(
             f"solves a run, which needs the closed-form IK (ik kind dlr_analytic); {hand.name}'s "
             f"is {hand.ik_kind}: use seed_grasp.method approach (--set seed_grasp.method=approach)"
         )
-    fitter = PalmFitter(evaluator, max_palm_offset)
+    fitting = {key: SEED_DEFAULTS[f"fit_{key}"] for key in FIT_SETTINGS}
+    fitting.update(fit or {})
+    fitter = PalmFitter(evaluator, max_palm_offset, tips=bool(fitting["tips"]))
     out = []
     search = {key: SEED_DEFAULTS[f"hand_free_{key}"] for key in HAND_FREE_SETTINGS}
     search.update(hand_free or {})
@@ -121,7 +133,7 @@ def contacts_first_candidates(
                 continue
             fitted.append(contact_set)
             out += _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations,
-                           fit_evaluations)
+                           fit_evaluations, fitting["prefits"], fitting["prefit_evaluations"])
     return sorted(out, key=lambda c: c.cost)
 
 
@@ -144,15 +156,28 @@ def pulled(evaluator: GraspEvaluator, contact_set: ContactSet, pull: float) -> C
     return ContactSet(contact_set.epsilon, coords, near.points, near.normals)
 
 
-def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, fit_evaluations):
-    """The ``assignments`` best-screened finger assignments of one contact set, fitted."""
+def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, fit_evaluations,
+            prefits=None, prefit_evaluations=300):
+    """The ``assignments`` best finger assignments of one contact set (best-screened, or of
+    least brief-fit cost among the ``prefits`` best-screened), fitted."""
     targets = contact_set.points + evaluator.hand.fingertip_radius * contact_set.normals
     perms = np.array(_assignments(evaluator.n_fingers, rng))
     screened, rotvecs = fitter.screen(targets, perms, rng, screen_rotations)
+    order = np.argsort(screened, kind="stable")
+    starts = {int(a): np.concatenate([np.zeros(3), rotvecs[a]]) for a in order[:assignments]}
+    if prefits is not None and prefits > assignments:
+        brief = {}
+        for a in order[:prefits]:
+            a = int(a)
+            start = np.concatenate([np.zeros(3), rotvecs[a]])
+            brief[a] = fitter.fit(targets[perms[a]], rng, 1, prefit_evaluations, links=True,
+                                  start=start)
+        order = np.array(sorted(brief, key=lambda a: brief[a].cost))  # stable: screen order
+        starts = {a: brief[a].coordinates for a in order[:assignments]}
     out = []
-    for a in np.argsort(screened, kind="stable")[:assignments]:
+    for a in order[:assignments]:
         perm = [int(i) for i in perms[a]]
-        start = np.concatenate([np.zeros(3), rotvecs[a]])
+        start = starts[int(a)]
         fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, start=start)
         palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
         x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,

@@ -27,7 +27,13 @@ from .files import write_json_atomic, write_text_atomic
 from .methods import BoxProblem, run_method
 from .optimizers import OptimizationResult
 from .record import RunRecord, RunRecordError, parse_run_record, read_run_record, write_run_record
-from .seed import HAND_FREE_SETTINGS, NoFeasibleGraspError, SeedResult, find_seed_grasp
+from .seed import (
+    FIT_SETTINGS,
+    HAND_FREE_SETTINGS,
+    NoFeasibleGraspError,
+    SeedResult,
+    find_seed_grasp,
+)
 from .setup import RunSetup, build_setup
 
 _VERSIONED = ("pinograsp", "pin", "coal", "casadi", "numpy", "scipy", "trimesh")
@@ -257,6 +263,7 @@ def _run_stages(
                         key: getattr(config.seed_grasp, f"hand_free_{key}")
                         for key in HAND_FREE_SETTINGS
                     },
+                    fit={key: getattr(config.seed_grasp, f"fit_{key}") for key in FIT_SETTINGS},
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

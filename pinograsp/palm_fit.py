@@ -11,7 +11,11 @@ Given fingertip-centre targets c_i = p_i + r n_i (object frame, one per finger),
   plus 1 mm outside the object (its signed distance interpolated on a grid, :class:`DistanceGrid`),
   and
   samples of different fingers a sum of radii plus 1 mm apart; the shortfalls [m], squared,
-  summed. The distal link's half nearest the fingertip is left out: it sits beside the contact;
+  summed. The distal link's half nearest the fingertip is left out: it sits beside the contact.
+  With ``tips=True`` that half and the fingertip sphere's centre are sampled too, for the gaps
+  between fingers only (not against the object they touch): a thumb tip in the index finger's
+  links is the exact check's most frequent finger collision among fitted box candidates
+  (``docs/best_known.md``, "Session 17");
 - **comfort**: 0.01 × the mean squared joint excursion from mid-range, relative to half the
   range (prefers the middle of the reach among the poses that reach);
 - the palm's origin at least 10 mm outside the object.
@@ -103,9 +107,15 @@ class LinkSamples:
         hand: the :class:`~pinograsp.hands.Hand` (its collision shapes, its compiled kinematic
             tree).
         per_capsule: samples along a capsule's axis (the distal link's keep the first half).
+        tips: also sample the distal link's other half and each fingertip sphere's centre, as
+            samples checked against other fingers' only (:attr:`against_object` False).
+
+    Attributes:
+        against_object: (m,) bool, the samples checked against the object (all but the ones
+            ``tips`` adds).
     """
 
-    def __init__(self, hand, per_capsule: int = 4):
+    def __init__(self, hand, per_capsule: int = 4, tips: bool = False):
         self.hand = hand
         self.tree = hand.compiled_tree
         if self.tree is None:
@@ -114,17 +124,23 @@ class LinkSamples:
                 "joints, pinograsp.kinematics_kernel)"
             )
         tip_joints = {int(hand.model.frames[f.tip_frame_id].parentJoint) for f in hand.fingers}
-        joints, local, radius, finger = [], [], [], []
+        joints, local, radius, finger, against_object = [], [], [], [], []
         grid = np.stack(np.meshgrid(*[np.linspace(-1.0, 1.0, 3)] * 3, indexing="ij"), -1)
         for shape in hand.collision_shapes:
-            if shape.is_fingertip:
-                continue
             P, g = shape.placement, shape.geometry
-            if shape.capsule is not None:
+            touching = []  # per sample: checked against the object
+            if shape.is_fingertip:
+                if not tips or not isinstance(g, coal.Sphere):
+                    continue
+                pts, rads, touching = [P[:3, 3]], [float(g.radius)], [False]
+            elif shape.capsule is not None:
                 a, b, rad = shape.capsule
                 fractions = np.linspace(0.0, 1.0, per_capsule)
                 if shape.joint_id in tip_joints:  # beside the contact
-                    fractions = fractions[fractions <= 0.5]
+                    if tips:
+                        touching = list(fractions <= 0.5)
+                    else:
+                        fractions = fractions[fractions <= 0.5]
                 pts = [a + f * (b - a) for f in fractions]
                 rads = [rad] * len(pts)
             elif isinstance(g, coal.Box):
@@ -142,7 +158,9 @@ class LinkSamples:
             local += pts
             radius += rads
             finger += [_finger_of_joint(hand, shape.joint_id)] * len(pts)
+            against_object += touching or [True] * len(pts)
         self.joints = np.array(joints, dtype=int)
+        self.against_object = np.array(against_object, dtype=bool)
         self.local = np.array(local, dtype=float).reshape(-1, 3)
         self.radius = np.array(radius, dtype=float)
         self.finger = np.array(finger, dtype=int)
@@ -172,9 +190,10 @@ class LinkSamples:
         """(N,) [m²] the summed squared shortfalls of the samples' clearance from the object and
         between fingers, at configurations Q (N, nq) and palm poses t (N, 3), R (N, 3, 3)."""
         pP = self.points_palm(Q)
-        pO = np.einsum("nij,nmj->nmi", R, pP) + t[:, None, :]
+        touching = pP[:, self.against_object]
+        pO = np.einsum("nij,nmj->nmi", R, touching) + t[:, None, :]
         sd = self._distance(obj)(pO.reshape(-1, 3)).reshape(pO.shape[:2])
-        inside = np.maximum(self.radius + LINK_MARGIN - sd, 0.0)
+        inside = np.maximum(self.radius[self.against_object] + LINK_MARGIN - sd, 0.0)
         gaps = np.linalg.norm(pP[:, self.pair_a] - pP[:, self.pair_b], axis=2)
         close = np.maximum(self.pair_gap - gaps, 0.0)
         return (inside**2).sum(axis=1) + (close**2).sum(axis=1)
@@ -189,12 +208,15 @@ class PalmFit:
         position: (3,) [m] the palm's position, object frame; rotvec: (3,) [rad] its rotation
             (norm at most pi).
         residual: (F,) [m] each finger's IK residual there.
+        coordinates: (6,) the pose's grasp-centred coordinates (:meth:`PalmFitter.poses`), a
+            start for another fit of the same targets.
     """
 
     cost: float
     position: np.ndarray
     rotvec: np.ndarray
     residual: np.ndarray
+    coordinates: np.ndarray
 
 
 class PalmFitter:
@@ -204,14 +226,16 @@ class PalmFitter:
         evaluator: the run's evaluator (hand, object).
         max_offset: [m] the largest grasp-centred palm offset (along an axis) a pose may have;
             None: bounded by the evaluator's palm box only.
+        tips: the link cost also keeps the fingertips and the distal links' outer halves off
+            other fingers (:class:`LinkSamples`).
     """
 
-    def __init__(self, evaluator, max_offset: float | None = None):
+    def __init__(self, evaluator, max_offset: float | None = None, tips: bool = False):
         self.evaluator, self.hand, self.object = evaluator, evaluator.hand, evaluator.object
-        tips, _ = self.hand.tip_jacobians(self.hand.neutral()[None])
-        self.mid_tip_centroid = tips[0].mean(axis=0)
+        mid_tips, _ = self.hand.tip_jacobians(self.hand.neutral()[None])
+        self.mid_tip_centroid = mid_tips[0].mean(axis=0)
         self.max_offset = max_offset
-        self.links = LinkSamples(self.hand)
+        self.links = LinkSamples(self.hand, tips=tips)
         lo = self.hand.model.lowerPositionLimit
         hi = self.hand.model.upperPositionLimit
         self._mid, self._half = (lo + hi) / 2, np.maximum((hi - lo) / 2, 1e-9)
@@ -312,4 +336,4 @@ class PalmFitter:
         if self.max_offset is not None:
             y[:3] = np.clip(y[:3], -self.max_offset, self.max_offset)
         t, R = self.poses(targets, y[None])
-        return PalmFit(cost, t[0], Rotation.from_matrix(R[0]).as_rotvec(), residual)
+        return PalmFit(cost, t[0], Rotation.from_matrix(R[0]).as_rotvec(), residual, y)

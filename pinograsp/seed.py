@@ -52,6 +52,12 @@ SEED_DEFAULTS = {
     # [deg] the last climbs keep each contact on its smooth patch (pinograsp.surface_patches)
     "hand_free_patches": None,
     "fit_evaluations": 500,
+    # the palm fits (pinograsp.contacts_first): the best-screened assignments fitted briefly
+    # first, the least brief-fit cost fitted again (None: the screen alone chooses), and the
+    # fingertips kept off other fingers in the link cost (pinograsp.palm_fit)
+    "fit_prefits": None,
+    "fit_prefit_evaluations": 300,
+    "fit_tips": False,
     # [m] the largest total violation of a contacts-first start the search is left to repair
     # (None: any, the approach seed its fallback; session 13 had 2 mm, docs/best_known.md)
     "repairable_violation": None,
@@ -64,6 +70,11 @@ SEED_DEFAULTS = {
 #: configuration name them ``hand_free_<name>``; :func:`pinograsp.hand_free.best_contact_sets`
 #: takes them as ``<name>``)
 HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma", "patches")
+
+#: the palm fits' settings beyond ``fit_evaluations`` (``SEED_DEFAULTS`` and the configuration
+#: name them ``fit_<name>``; :func:`pinograsp.contacts_first.contacts_first_candidates` takes
+#: them as ``fit={<name>: ...}``)
+FIT_SETTINGS = ("prefits", "prefit_evaluations", "tips")
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -180,6 +191,7 @@ def find_seed_grasp(
     repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
     alternatives: int = SEED_DEFAULTS["alternatives"],
     hand_free: dict | None = None,
+    fit: dict | None = None,
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -212,6 +224,8 @@ def find_seed_grasp(
         hand_free: ``contacts_first``: more arguments of the hand-free search
             (:func:`pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
             ``climb_evaluations``, ``sigma``, ``patches``).
+        fit: ``contacts_first``: more settings of the palm fits (``prefits``,
+            ``prefit_evaluations``, ``tips``; :data:`FIT_SETTINGS`).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -224,7 +238,7 @@ def find_seed_grasp(
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free,
+            hand_free, fit,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -336,6 +350,7 @@ def contacts_first_seed_grasp(
     repairable_violation: float | None = SEED_DEFAULTS["repairable_violation"],
     alternatives: int = SEED_DEFAULTS["alternatives"],
     hand_free: dict | None = None,
+    fit: dict | None = None,
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -360,7 +375,7 @@ def contacts_first_seed_grasp(
     candidates = contacts_first_candidates(
         evaluator, rng, contact_sets, assignments, max_palm_offset,
         fit_evaluations=fit_evaluations, hand_free_evaluations=hand_free_evaluations,
-        hand_free=hand_free,
+        hand_free=hand_free, fit=fit,
     )
     if not candidates:
         return approach

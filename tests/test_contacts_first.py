@@ -164,3 +164,79 @@ def test_the_hand_free_search_gets_its_settings(box, monkeypatch):
     assert seen == {"sets": 3, "evaluations": 77, "climbs": 5, "sigma": 0.02, "patches": 45.0,
                     "samples": SEED_DEFAULTS["hand_free_samples"],
                     "climb_evaluations": SEED_DEFAULTS["hand_free_climb_evaluations"]}
+
+
+class _ScriptedFitter:
+    """A palm fitter whose screen and fit costs are set per finger assignment (a permutation
+    of the targets), recording every fit."""
+
+    def __init__(self, targets, screened, brief, full):
+        self.targets, self.screened, self.brief, self.full = targets, screened, brief, full
+        self.fits = []
+
+    def _perm(self, permuted):
+        return tuple(int(np.argmin(np.linalg.norm(self.targets - p, axis=1))) for p in permuted)
+
+    def screen(self, targets, perms, rng, rotations):
+        cost = np.array([self.screened.get(tuple(int(i) for i in p), 10.0) for p in perms])
+        return cost, np.zeros((len(perms), 3))
+
+    def fit(self, targets, rng, starts, evaluations, links=True, start=None):
+        from pinograsp.palm_fit import PalmFit
+
+        perm = self._perm(targets)
+        brief = evaluations == 50
+        cost = (self.brief if brief else self.full).get(perm, 9.0)
+        self.fits.append((perm, evaluations, np.array(start, float)))
+        marker = np.full(6, float(sum(10**k * v for k, v in enumerate(perm))))
+        return PalmFit(cost, np.zeros(3), np.zeros(3), np.zeros(len(perm)), marker)
+
+
+def test_brief_fits_choose_the_assignments_fitted_again(box):
+    """fit_prefits: the ``prefits`` best-screened assignments get one brief fit each, the
+    ``assignments`` of least brief-fit cost are fitted again from where their brief fit ended;
+    without it the screen's best are fitted, from the screen's rotation."""
+    from pinograsp.contacts_first import _fitted
+
+    (found,) = best_contact_sets(box, np.random.default_rng(2), 1, evaluations=300, **SEARCH)
+    targets = found.points + box.hand.fingertip_radius * found.normals
+    perms = [(0, 1, 2, 3, 4), (1, 0, 2, 3, 4), (2, 1, 0, 3, 4), (3, 1, 2, 0, 4), (4, 1, 2, 3, 0)]
+    screened = {p: 0.1 * k for k, p in enumerate(perms)}  # screen order: perms[0] first
+    brief = {perms[0]: 5.0, perms[1]: 4.0, perms[2]: 0.5, perms[3]: 3.0, perms[4]: 0.2}
+    fitter = _ScriptedFitter(targets, screened, brief, {})
+    out = _fitted(box, fitter, found, np.random.default_rng(0), 2, 100, 1000, prefits=4,
+                  prefit_evaluations=50)
+    briefs = [f for f in fitter.fits if f[1] == 50]
+    assert sorted(f[0] for f in briefs) == sorted(perms[:4])  # the 4 best-screened only
+    fulls = [f for f in fitter.fits if f[1] == 1000]
+    assert [f[0] for f in fulls] == [perms[2], perms[3]]  # least brief cost among those 4
+    for perm, _, start in fulls:  # from the brief fit's pose
+        assert np.all(start == sum(10**k * v for k, v in enumerate(perm)))
+    assert [tuple(c.assignment) for c in out] == [perms[2], perms[3]]
+    fitter = _ScriptedFitter(targets, screened, brief, {})
+    _fitted(box, fitter, found, np.random.default_rng(0), 2, 100, 1000)
+    assert [f[0] for f in fitter.fits] == [perms[0], perms[1]]
+    assert all(np.all(f[2] == 0) for f in fitter.fits)
+
+
+def test_the_fit_settings_reach_the_fits(box, monkeypatch):
+    """contacts_first_seed_grasp -> contacts_first_candidates -> the fitter and _fitted: the fit
+    settings given, SEED_DEFAULTS' for the others."""
+    import pinograsp.contacts_first as cf
+
+    seen = {}
+    real = cf.PalmFitter
+
+    def spy_fitter(evaluator, max_offset, tips=False):
+        seen["tips"] = tips
+        return real(evaluator, max_offset, tips=tips)
+
+    def spy_fitted(*args):
+        seen["prefits"], seen["prefit_evaluations"] = args[-2:]
+        return []
+
+    monkeypatch.setattr(cf, "PalmFitter", spy_fitter)
+    monkeypatch.setattr(cf, "_fitted", spy_fitted)
+    cf.contacts_first_candidates(box, np.random.default_rng(0), fit={"prefits": 12, "tips": True},
+                                 **SMALL)
+    assert seen == {"tips": True, "prefits": 12, "prefit_evaluations": 300}

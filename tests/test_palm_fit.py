@@ -139,3 +139,54 @@ def test_a_fit_climbs_from_its_start(box, reference):
         started.append(np.linalg.norm(again.position - long.position))
         random.append(np.linalg.norm(anywhere.position - long.position))
     assert np.mean(started) < 0.07 and np.mean(started) < 0.5 * np.mean(random)
+
+
+def test_tip_samples_sit_on_the_fingertips_and_keep_off_other_fingers_only(dlr, box):
+    """``tips=True`` adds one sample at each fingertip sphere's centre (where Pinocchio puts the
+    fingertip) and the distal links' outer halves, all checked against other fingers' samples
+    and none against the object: a fingertip pushed into the box costs nothing more, and the
+    pair term is the brute-force sum over every pair of different fingers."""
+    plain, tipped = LinkSamples(dlr), LinkSamples(dlr, tips=True)
+    assert plain.against_object.all()
+    added = ~tipped.against_object
+    assert tipped.against_object.sum() == len(plain.joints)
+    q = dlr.random_configuration(np.random.default_rng(4), 2)
+    pts = tipped.points_palm(q)
+    for k in range(2):
+        tips = dlr.tip_positions(q[k])
+        for i in range(len(dlr.fingers)):  # each fingertip's centre is sampled (on its finger)
+            mine = np.flatnonzero(added & (tipped.finger == i))
+            at = mine[np.linalg.norm(pts[k, mine] - tips[i], axis=1) < 1e-12]
+            assert np.any(np.isclose(tipped.radius[at], dlr.fingertip_radius, rtol=1e-12))
+    assert np.all(tipped.finger[added] >= 0)
+    # the checked samples are the plain ones, in order
+    assert_close(tipped.points_palm(q)[:, tipped.against_object], plain.points_palm(q), 1e-15,
+                 "object samples")
+    links = LinkSamples(box.hand, tips=True)
+    q0 = box.hand.neutral()[None]
+    tip = links.points_palm(q0)[0][~links.against_object][-1]
+    t = -tip[None]  # that sample (a fingertip or distal half) at the box's centre
+    cost = links.shortfalls(box.object, q0, t, np.eye(3)[None])[0]
+    p = links.points_palm(q0)[0] + t[0]
+    sd = box.object.signed_distance(p[links.against_object])
+    inside = np.maximum(links.radius[links.against_object] + LINK_MARGIN - sd, 0.0)
+    assert cost == pytest.approx((inside**2).sum() + _finger_term(links, q0), rel=1e-12)
+
+
+def test_tip_samples_see_the_thumb_in_the_index_finger(box):
+    """A configuration whose thumb tip sits on the index finger's links (the exact check's most
+    frequent finger collision among session 17's fitted box candidates that the plain cost
+    passed): the plain link cost misses it, the tips' cost has it."""
+    plain, tipped = LinkSamples(box.hand), LinkSamples(box.hand, tips=True)
+    finger = {f.name: i for i, f in enumerate(box.hand.fingers)}
+    rng = np.random.default_rng(0)
+    q = box.hand.random_configuration(rng, 4000)
+    pts = tipped.points_palm(q)
+    tip = np.flatnonzero(~tipped.against_object & (tipped.finger == finger["thumb"]))
+    index = np.flatnonzero(tipped.against_object & (tipped.finger == finger["index"]))
+    gap = np.linalg.norm(pts[:, tip][:, :, None] - pts[:, index][:, None], axis=3).min(axis=(1, 2))
+    k = int(np.argmin(gap))
+    assert gap[k] < 0.005  # some configuration puts the thumb's tip on the index finger
+    far = np.array([[1.0, 0.0, 0.0]])
+    assert tipped.shortfalls(box.object, q[k:k + 1], far, np.eye(3)[None])[0] > \
+        plain.shortfalls(box.object, q[k:k + 1], far, np.eye(3)[None])[0] + 1e-5
