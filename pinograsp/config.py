@@ -321,6 +321,11 @@ class SeedGraspConfig(ConfigSection):
         "keeps the fingertips and the distal links' outer halves off other fingers "
         "(pinograsp.palm_fit)"
     )
+    near_feasible: float | None = Field(
+        SEED_DEFAULTS["near_feasible"], gt=0, description="contacts_first: [m] the start is "
+        "the candidate of the largest hand-free epsilon among those feasible or infeasible by at "
+        "most this in all (its set's best-scored); null: the best-scored candidate"
+    )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
         "largest total violation of an infeasible best candidate that is still the start (the "

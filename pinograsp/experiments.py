@@ -264,6 +264,7 @@ def _run_stages(
                         for key in HAND_FREE_SETTINGS
                     },
                     fit={key: getattr(config.seed_grasp, f"fit_{key}") for key in FIT_SETTINGS},
+                    near_feasible=config.seed_grasp.near_feasible,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

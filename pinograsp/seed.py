@@ -64,6 +64,9 @@ SEED_DEFAULTS = {
     # contacts_first: further candidates (other sets or assignments) an infeasible start's search
     # falls back on, one after the other, before the approach seed
     "alternatives": 2,
+    # [m] contacts_first: the start is the candidate of the largest hand-free epsilon among the
+    # feasible ones and those infeasible by at most this (None: the best-scored candidate)
+    "near_feasible": None,
 }
 
 #: the hand-free search's settings beyond ``hand_free_evaluations`` (``SEED_DEFAULTS`` and the
@@ -192,6 +195,7 @@ def find_seed_grasp(
     alternatives: int = SEED_DEFAULTS["alternatives"],
     hand_free: dict | None = None,
     fit: dict | None = None,
+    near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -226,6 +230,9 @@ def find_seed_grasp(
             ``climb_evaluations``, ``sigma``, ``patches``).
         fit: ``contacts_first``: more settings of the palm fits (``prefits``,
             ``prefit_evaluations``, ``tips``; :data:`FIT_SETTINGS`).
+        near_feasible: [m] ``contacts_first``: choose the start by its set's hand-free epsilon
+            among the candidates feasible or infeasible by at most this
+            (:func:`contacts_first_seed_grasp`).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -238,7 +245,7 @@ def find_seed_grasp(
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit,
+            hand_free, fit, near_feasible,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -351,6 +358,7 @@ def contacts_first_seed_grasp(
     alternatives: int = SEED_DEFAULTS["alternatives"],
     hand_free: dict | None = None,
     fit: dict | None = None,
+    near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -365,6 +373,15 @@ def contacts_first_seed_grasp(
     assignments: while nothing is feasible, the search starts again from each in turn and then
     from the approach seed, ``optimizer.fallback_after`` evaluations each
     (:class:`~pinograsp.methods.cmaes.CmaesSearch`). Otherwise the approach seed is the start.
+
+    With ``near_feasible`` [m], "the best" is chosen by the contact set instead: among the
+    candidates that are feasible or violate the geometric checks by at most ``near_feasible``
+    in all (a squeeze or force-closure failure alone does not count as near), those of the set
+    with the largest hand-free epsilon, and of them the best-scored. A feasible candidate of a
+    weaker set no longer wins over a 0.02 mm shortfall of a stronger one: on the box the
+    strongest sets put the contacts on the corners of the 50 x 100 mm faces, where the best
+    grasps known are, and their candidates miss by 0.01-0.3 mm in 4 of 14 seeds
+    (``docs/best_known.md``, "Session 17").
     On the box most runs' best candidates are infeasible by more than the 2 mm session 13
     allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations:
     the approach seed's, the candidates' and one for the start's explanation.
@@ -382,6 +399,12 @@ def contacts_first_seed_grasp(
     X = np.stack([c.x for c in candidates])
     batch = evaluator.evaluate_batch(X)
     k = int(np.argmax(batch.quality))
+    if near_feasible is not None:
+        near = batch.feasible | ((batch.violation > 0) & (batch.violation <= near_feasible))
+        if near.any():
+            eps = np.array([c.epsilon for c in candidates])
+            eligible = np.flatnonzero(near & (eps == eps[near].max()))
+            k = int(eligible[np.argmax(batch.quality[eligible])])
     result = evaluator.evaluate(X[k])
     evaluations = approach.evaluations + len(X) + 1
     if (result.feasible and result.quality > approach.result.quality) or (

@@ -240,3 +240,62 @@ def test_the_fit_settings_reach_the_fits(box, monkeypatch):
     cf.contacts_first_candidates(box, np.random.default_rng(0), fit={"prefits": 12, "tips": True},
                                  **SMALL)
     assert seen == {"tips": True, "prefits": 12, "prefit_evaluations": 300}
+
+
+def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
+    """near_feasible: among the feasible candidates and those infeasible by at most that much,
+    the start is of the set with the largest hand-free epsilon (its best-scored); a candidate
+    farther off, or failing the squeeze alone (violation 0), does not count; without it the
+    best-scored candidate is the start."""
+    import pinograsp.contacts_first as cf
+
+    approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
+    rng = np.random.default_rng(11)
+    X = approach.x + rng.normal(0, 1e-3, (400, len(approach.x))) * (box.upper - box.lower)
+    X = np.clip(X, box.lower, box.upper)
+    batch = box.evaluate_batch(X)
+    feasible = np.flatnonzero(batch.feasible)
+    near = np.flatnonzero(~batch.feasible & (batch.violation > 0) & (batch.violation <= 4e-4))
+    far = np.flatnonzero(~batch.feasible & (batch.violation > 1e-3))
+    assert len(feasible) >= 2 and len(near) >= 2 and len(far) >= 1
+    near = near[np.argsort(-batch.quality[near])]  # best-scored first
+    cases = [  # (candidates as (row, set epsilon), start row)
+        ([(feasible[0], 0.20), (near[1], 0.30), (near[0], 0.30), (far[0], 0.40)], near[0]),
+        ([(feasible[0], 0.30), (near[0], 0.20), (far[0], 0.40)], feasible[0]),
+        ([(far[0], 0.40), (feasible[1], 0.25), (feasible[0], 0.25)],
+         max(feasible[:2], key=lambda i: batch.quality[i])),
+        ([(far[0], 0.40)], far[0]),  # none near: the best-scored, as without the rule
+    ]
+    for given, start in cases:
+        cands = [ContactsFirstCandidate(X[i], e, 0.0, (0, 1, 2, 3, 4)) for i, e in given]
+        monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, c=cands, **k: c)
+        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=5e-4)
+        assert np.array_equal(seed.x, X[start])
+        plain = contacts_first_seed_grasp(box, np.random.default_rng(5), 600)
+        best = max((i for i, _ in given), key=lambda i: batch.quality[i])
+        if batch.feasible[best] and batch.quality[best] <= approach.result.quality:
+            continue
+        assert np.array_equal(plain.x, X[best])
+
+    # a candidate that passes every geometric check but fails the squeeze (violation 0,
+    # infeasible) is not near: scored so by a wrapped evaluator
+    from dataclasses import replace
+
+    real = box.evaluate_batch
+    flagged = far[0]
+
+    def squeeze_fails(Y, *a, **k):
+        out = real(Y, *a, **k)
+        rows = np.flatnonzero(np.all(Y == X[flagged], axis=1))
+        if len(rows):
+            violation = out.violation.copy()
+            violation[rows] = 0.0
+            out = replace(out, violation=violation)
+        return out
+
+    monkeypatch.setattr(box, "evaluate_batch", squeeze_fails)
+    cands = [ContactsFirstCandidate(X[flagged], 0.40, 0.0, (0, 1, 2, 3, 4)),
+             ContactsFirstCandidate(X[feasible[0]], 0.20, 0.0, (0, 1, 2, 3, 4))]
+    monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, **k: cands)
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=5e-4)
+    assert np.array_equal(seed.x, X[feasible[0]])

@@ -680,11 +680,11 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit):
+            hand_free, fit, near_feasible):
         seen.update(contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
                     fit=fit_evaluations, repairable=repairable_violation,
-                    alternatives=alternatives, search=hand_free, fitting=fit)
+                    alternatives=alternatives, search=hand_free, fitting=fit, near=near_feasible)
         return seed_module.approach_seed_grasp(evaluator, rng, max_poses)  # the search's cost
 
     monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy)
@@ -696,13 +696,15 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.hand_free_climb_evaluations=44", "seed_grasp.hand_free_sigma=0.02",
                    "seed_grasp.hand_free_patches=30", "seed_grasp.fit_prefits=9",
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
+                   "seed_grasp.near_feasible=0.0003",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
                     "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5,
                     "search": {"samples": 33, "climbs": 3, "climb_evaluations": 44,
                                 "sigma": 0.02, "patches": 30.0},
-                    "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True}}
+                    "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True},
+                    "near": 0.0003}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,
