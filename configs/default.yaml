@@ -21,8 +21,13 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # twice as long make most starts feasible (box 8 -> 14 of 20, duck 5 -> 19): duck median 0.2211
 # (worst 0.2139; p = 0.03 against session 14), box 0.2953 (docs/best_known.md "Session 15"); the
 # seed search takes about 25 s (one core); the contact sets' last hand-free climbs keep each
-# contact on its face (hand_free_patches, below)
-seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60}
+# contact on its face (hand_free_patches, below); the 6 assignments fitted are the least-cost of
+# the 24 best-screened after a brief fit each, the fit keeping fingertips off other fingers
+# (fit_prefits, fit_tips; pinograsp/contacts_first.py): box median 0.3042 -> 0.3127 over 20 seeds,
+# 15 better (p = 0.007), duck unchanged (p = 0.70); the seed search about 15 s longer
+# (docs/best_known.md "Session 17")
+seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
+             fit_prefits: 24, fit_tips: true}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
 # most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15");
 # each contact stays on the smooth patch it starts on, a step across an edge sharper than 60

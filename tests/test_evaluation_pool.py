@@ -49,7 +49,8 @@ def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluation
     for workers in (1, 2):
         quick = (["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
                   "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
-                  "seed_grasp.fit_evaluations=500"] if name == "default.yaml" else [])
+                  "seed_grasp.fit_evaluations=500", "seed_grasp.fit_prefits=null",
+                  "seed_grasp.fit_tips=false"] if name == "default.yaml" else [])
         config, base = _config(name, f"optimizer.max_evaluations={evaluations}",
                                f"workers={workers}", *quick)
         if workers == 2:

@@ -24,9 +24,12 @@ FAST_SET = "optimizer.max_evaluations=210"
 # contacts-first start (it is most of a short run's time)
 # a small seed stage for default-configuration tests not about it (the hand-free search, and
 # the session-14 default's 4 assignments with fits of 500)
+# the session-16 palm fits (no brief fits, no fingertip samples) for default-configuration runs
+# whose test is about the search, not the start: each keeps the start it was written with
+SESSION16_FITS = ["seed_grasp.fit_prefits=null", "seed_grasp.fit_tips=false"]
 QUICK_HAND_FREE = ["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
                    "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
-                   "seed_grasp.fit_evaluations=500"]
+                   "seed_grasp.fit_evaluations=500", *SESSION16_FITS]
 FAST = ["--set", FAST_SET]
 # seeds whose seed-grasp search is short (the search is random trial and error)
 QUICK_SEED = {"paper_parallelepiped": 4, "paper_duck": 5}
@@ -255,6 +258,7 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
         "optimizer.refine_starts=1",
         "seed=4",
         "output.figures=false",
+        *SESSION16_FITS,
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -282,6 +286,7 @@ def test_hybrid_budget_too_small(tmp_path, capsys):
         "optimizer.method=hybrid",
         "optimizer.max_evaluations=45",
         "seed=4",
+        *SESSION16_FITS,
     )
     assert code == 2
     err = capsys.readouterr().err
@@ -315,6 +320,7 @@ def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
         "optimizer.max_evaluations=420",
         "optimizer.refine_interval=100",
         "seed=4",
+        *SESSION16_FITS,
         "output.figures=false",
     )
     assert code == 0
@@ -384,7 +390,8 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed(tmp_path, monkeypatch):
     monkeypatch.setattr(GraspRefiner, "_get_solver", lambda self: SwallowingSolver())
     out = tmp_path / "hybrid"
     code = run_set(CONFIGS / "default.yaml", out, "optimizer.method=hybrid",
-                   "optimizer.max_evaluations=300", "seed=4", "output.figures=false")
+                   "optimizer.max_evaluations=300", "seed=4", "output.figures=false",
+                   *SESSION16_FITS)
     assert code == 130
     r = json.loads((out / "result.json").read_text())
     assert r["status"] == "interrupted" and r["final"]["feasible"]

@@ -18,7 +18,8 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 # a seed whose seed-grasp search is short under the default feasibility (967 evaluations)
 QUICK = ["--set", "seed=2", "--set", "optimizer.max_evaluations=100", "--set",
          "output.figures=false", "--set", "validation.candidates=2",
-         "--set", "seed_grasp.assignments=4", "--set", "seed_grasp.fit_evaluations=500"]
+         "--set", "seed_grasp.assignments=4", "--set", "seed_grasp.fit_evaluations=500",
+         "--set", "seed_grasp.fit_prefits=null", "--set", "seed_grasp.fit_tips=false"]
 
 
 @pytest.fixture(scope="module")
