@@ -546,8 +546,9 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
         f"1000 eps_Linf(L = 1 m) - 1/n_c (each normal force <= 1): {shown[0]:.4g} -> "
         f"{shown[1]:.4g} (the paper: 11.08 -> 26.38)" in out
     )
+    quick = [arg for setting in QUICK_HAND_FREE for arg in ("--set", setting)]  # not about the start
     assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
-                   "--set", "validation.enabled=false") == 0
+                   "--set", "validation.enabled=false", *quick) == 0
     out = capsys.readouterr().out
     assert "read literally" not in out  # the default needs no such note
     from pinograsp.contact_groups import contact_groups, groups_label
