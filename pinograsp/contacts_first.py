@@ -116,12 +116,10 @@ def contacts_first_candidates(
             f"solves a run, which needs the closed-form IK (ik kind dlr_analytic); {hand.name}'s "
             f"is {hand.ik_kind}: use seed_grasp.method approach (--set seed_grasp.method=approach)"
         )
-    fitting = {key: SEED_DEFAULTS[f"fit_{key}"] for key in FIT_SETTINGS}
-    fitting.update(fit or {})
+    fitting = _with_defaults("fit", FIT_SETTINGS, fit)
     fitter = PalmFitter(evaluator, max_palm_offset, tips=bool(fitting["tips"]))
     out = []
-    search = {key: SEED_DEFAULTS[f"hand_free_{key}"] for key in HAND_FREE_SETTINGS}
-    search.update(hand_free or {})
+    search = _with_defaults("hand_free", HAND_FREE_SETTINGS, hand_free)
     for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
                                    **search):
         if found.epsilon <= 0:
@@ -135,6 +133,12 @@ def contacts_first_candidates(
             out += _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations,
                            fit_evaluations, fitting["prefits"], fitting["prefit_evaluations"])
     return sorted(out, key=lambda c: c.cost)
+
+
+def _with_defaults(prefix: str, names: tuple[str, ...], given: dict | None) -> dict:
+    """The settings ``names`` as given, :data:`~pinograsp.seed.SEED_DEFAULTS`'
+    ``<prefix>_<name>`` for the others."""
+    return {name: SEED_DEFAULTS[f"{prefix}_{name}"] for name in names} | (given or {})
 
 
 def pulled(evaluator: GraspEvaluator, contact_set: ContactSet, pull: float) -> ContactSet:
@@ -164,21 +168,17 @@ def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, 
     perms = np.array(_assignments(evaluator.n_fingers, rng))
     screened, rotvecs = fitter.screen(targets, perms, rng, screen_rotations)
     order = np.argsort(screened, kind="stable")
-    starts = {int(a): np.concatenate([np.zeros(3), rotvecs[a]]) for a in order[:assignments]}
+    starts = np.concatenate([np.zeros_like(rotvecs), rotvecs], axis=1)  # the screen's rotations
     if prefits is not None and prefits > assignments:
-        brief = {}
-        for a in order[:prefits]:
-            a = int(a)
-            start = np.concatenate([np.zeros(3), rotvecs[a]])
-            brief[a] = fitter.fit(targets[perms[a]], rng, 1, prefit_evaluations, links=True,
-                                  start=start)
+        brief = {int(a): fitter.fit(targets[perms[a]], rng, 1, prefit_evaluations, links=True,
+                                    start=starts[a]) for a in order[:prefits]}
         order = np.array(sorted(brief, key=lambda a: brief[a].cost))  # stable: screen order
-        starts = {a: brief[a].coordinates for a in order[:assignments]}
+        for a in order[:assignments]:
+            starts[a] = brief[a].coordinates
     out = []
     for a in order[:assignments]:
         perm = [int(i) for i in perms[a]]
-        start = starts[int(a)]
-        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, start=start)
+        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, start=starts[a])
         palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
         x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,
                     evaluator.upper)

@@ -161,9 +161,12 @@ class LinkSamples:
             against_object += touching or [True] * len(pts)
         self.joints = np.array(joints, dtype=int)
         self.against_object = np.array(against_object, dtype=bool)
+        # the rows checked against the object (None: all, no copy on the cost's hot path)
+        self._touching = None if self.against_object.all() else np.flatnonzero(self.against_object)
         self.local = np.array(local, dtype=float).reshape(-1, 3)
         self.radius = np.array(radius, dtype=float)
         self.finger = np.array(finger, dtype=int)
+        self._touching_radius = self.radius[self.against_object]
         on_finger = np.flatnonzero(self.finger >= 0)
         a, b = np.meshgrid(on_finger, on_finger, indexing="ij")
         pair = (self.finger[a] != self.finger[b]) & (a < b)
@@ -190,10 +193,10 @@ class LinkSamples:
         """(N,) [m²] the summed squared shortfalls of the samples' clearance from the object and
         between fingers, at configurations Q (N, nq) and palm poses t (N, 3), R (N, 3, 3)."""
         pP = self.points_palm(Q)
-        touching = pP[:, self.against_object]
+        touching = pP if self._touching is None else pP[:, self._touching]
         pO = np.einsum("nij,nmj->nmi", R, touching) + t[:, None, :]
         sd = self._distance(obj)(pO.reshape(-1, 3)).reshape(pO.shape[:2])
-        inside = np.maximum(self.radius[self.against_object] + LINK_MARGIN - sd, 0.0)
+        inside = np.maximum(self._touching_radius + LINK_MARGIN - sd, 0.0)
         gaps = np.linalg.norm(pP[:, self.pair_a] - pP[:, self.pair_b], axis=2)
         close = np.maximum(self.pair_gap - gaps, 0.0)
         return (inside**2).sum(axis=1) + (close**2).sum(axis=1)

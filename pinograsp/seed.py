@@ -373,6 +373,9 @@ def contacts_first_seed_grasp(
     assignments: while nothing is feasible, the search starts again from each in turn and then
     from the approach seed, ``optimizer.fallback_after`` evaluations each
     (:class:`~pinograsp.methods.cmaes.CmaesSearch`). Otherwise the approach seed is the start.
+    On the box most runs' best candidates are infeasible by more than the 2 mm session 13
+    allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations:
+    the approach seed's, the candidates' and one for the start's explanation.
 
     With ``near_feasible`` [m], "the best" is chosen by the contact set instead: among the
     candidates that are feasible or violate the geometric checks by at most ``near_feasible``
@@ -382,9 +385,6 @@ def contacts_first_seed_grasp(
     strongest sets put the contacts on the corners of the 50 x 100 mm faces, where the best
     grasps known are, and their candidates miss by 0.01-0.3 mm in 4 of 14 seeds
     (``docs/best_known.md``, "Session 17").
-    On the box most runs' best candidates are infeasible by more than the 2 mm session 13
-    allowed, and the search repairs them (``docs/best_known.md``, "Session 14"). Evaluations:
-    the approach seed's, the candidates' and one for the start's explanation.
     """
     from .contacts_first import contacts_first_candidates
 
