@@ -56,6 +56,21 @@ def _batch_joint_poses(Q, parent, placement, revolute, axis, q_index, scaling, o
         joint_poses(Q[k], parent, placement, revolute, axis, q_index, scaling, offset, out[k])
 
 
+@nb.njit(cache=True, nogil=True)
+def _pair_shortfalls_into(points, pair_a, pair_b, pair_gap, out):
+    """out[n, k] = max(pair_gap[k] - |points[n, pair_a[k]] - points[n, pair_b[k]]|, 0): the
+    gather, difference and norm of numpy's version without its (N, pairs, 3) temporaries, the
+    same floating-point operations in the same order (bit for bit equal)."""
+    for n in range(points.shape[0]):
+        for k in range(pair_a.shape[0]):
+            i, j = pair_a[k], pair_b[k]
+            dx = points[n, i, 0] - points[n, j, 0]
+            dy = points[n, i, 1] - points[n, j, 1]
+            dz = points[n, i, 2] - points[n, j, 2]
+            short = pair_gap[k] - np.sqrt(dx * dx + dy * dy + dz * dz)
+            out[n, k] = short if short > 0.0 else 0.0
+
+
 def _finger_of_joint(hand, joint_id: int) -> int:
     """The index of the finger whose chain holds ``joint_id`` (-1: the palm)."""
     model = hand.model
@@ -197,8 +212,8 @@ class LinkSamples:
         pO = np.einsum("nij,nmj->nmi", R, touching) + t[:, None, :]
         sd = self._distance(obj)(pO.reshape(-1, 3)).reshape(pO.shape[:2])
         inside = np.maximum(self._touching_radius + LINK_MARGIN - sd, 0.0)
-        gaps = np.linalg.norm(pP[:, self.pair_a] - pP[:, self.pair_b], axis=2)
-        close = np.maximum(self.pair_gap - gaps, 0.0)
+        close = np.empty((len(pP), len(self.pair_a)))
+        _pair_shortfalls_into(pP, self.pair_a, self.pair_b, self.pair_gap, close)
         return (inside**2).sum(axis=1) + (close**2).sum(axis=1)
 
 
