@@ -25,9 +25,13 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # the 24 best-screened after a brief fit each, the fit keeping fingertips off other fingers
 # (fit_prefits, fit_tips; pinograsp/contacts_first.py): box median 0.3042 -> 0.3127 over 20 seeds,
 # 15 better (p = 0.007), duck unchanged (p = 0.70); the seed search about 15 s longer
-# (docs/best_known.md "Session 17")
+# (docs/best_known.md "Session 17"); the contact sets' last hand-free climbs three times wider and
+# longer (hand_free_sigma 0.03, hand_free_evaluations 3000): the duck's hand-free maxima lie
+# beyond the narrow climbs' reach; over 40 validated seeds duck median 0.2190 -> 0.2246, 26 of 40
+# better (p = 0.04), box not changed that 40 seeds can show (0.3135 -> 0.3120, p = 0.47);
+# docs/best_known.md "Session 18"
 seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
-             fit_prefits: 24, fit_tips: true}
+             fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
 # most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15");
 # each contact stays on the smooth patch it starts on, a step across an edge sharper than 60
