@@ -61,8 +61,7 @@ def main() -> None:
                         rng.normal(0, 1.0, (args.rows, 3))], axis=1)
     t_all = median_time(lambda: fitter.cost(targets, Y))
     t, R = fitter.poses(targets, Y)
-    q, _, _ = hand.ik(np.einsum("nji,nfj->nfi", R, targets[None] - t[:, None, :]))
-    t_links = median_time(lambda: links.shortfalls(ev.object, q, t, R))
+    t_links = median_time(lambda: links.shortfalls(ev.object, Q, t, R))  # the random Q above
     print(f"link term {t_links * 1e3:.3f} ms, whole fit cost {t_all * 1e3:.3f} ms a generation")
     ev.close()
 
