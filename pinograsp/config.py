@@ -321,6 +321,12 @@ class SeedGraspConfig(ConfigSection):
         "keeps the fingertips and the distal links' outer halves off other fingers "
         "(pinograsp.palm_fit)"
     )
+    fit_mirrors: bool = Field(
+        SEED_DEFAULTS["fit_mirrors"], description="contacts_first: each contact set's mirror "
+        "image through a principal plane of the object (pinograsp.mirrors), where its hand-free "
+        "epsilon stays within 1 %, competes with it for the palm fits: the screen and the brief "
+        "fits choose the chirality with the finger assignment"
+    )
     near_feasible: float | None = Field(
         SEED_DEFAULTS["near_feasible"], gt=0, description="contacts_first: [m] the start is "
         "the candidate of the largest hand-free epsilon among those feasible or infeasible by at "

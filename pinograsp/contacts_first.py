@@ -42,6 +42,7 @@ import numpy as np
 from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
+from .mirrors import mirror_images
 from .palm_fit import PalmFitter
 from .seed import FIT_SETTINGS, HAND_FREE_SETTINGS, SEED_DEFAULTS
 from .spatial import PalmPose
@@ -106,7 +107,8 @@ def contacts_first_candidates(
             ``climb_evaluations``, ``sigma``, ``patches``); by default
             :data:`pinograsp.seed.SEED_DEFAULTS`' ``hand_free_*``.
         fit: the palm fits' other settings (module docstring): ``prefits`` (None: none),
-            ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`); by
+            ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`), ``mirrors``
+            (:mod:`pinograsp.mirrors`); by
             default :data:`pinograsp.seed.SEED_DEFAULTS`' ``fit_*``.
     """
     hand = evaluator.hand
@@ -124,13 +126,16 @@ def contacts_first_candidates(
                                    **search):
         if found.epsilon <= 0:
             continue
+        # the set and (fit_mirrors) its best mirror image compete for the fits
+        variants = [found, *mirror_images(evaluator, found)[:1]] if fitting["mirrors"] \
+            else [found]
         fitted: list[ContactSet] = []
         for pull in pulls:
-            contact_set = pulled(evaluator, found, pull)
-            if any(contact_set is done for done in fitted):  # a pull the chart cannot hold
+            contact_sets = [pulled(evaluator, variant, pull) for variant in variants]
+            if any(contact_sets[0] is done for done in fitted):  # a pull the chart cannot hold
                 continue
-            fitted.append(contact_set)
-            out += _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations,
+            fitted.append(contact_sets[0])
+            out += _fitted(evaluator, fitter, contact_sets, rng, assignments, screen_rotations,
                            fit_evaluations, fitting["prefits"], fitting["prefit_evaluations"])
     return sorted(out, key=lambda c: c.cost)
 
@@ -160,25 +165,33 @@ def pulled(evaluator: GraspEvaluator, contact_set: ContactSet, pull: float) -> C
     return ContactSet(contact_set.epsilon, coords, near.points, near.normals)
 
 
-def _fitted(evaluator, fitter, contact_set, rng, assignments, screen_rotations, fit_evaluations,
+def _fitted(evaluator, fitter, contact_sets, rng, assignments, screen_rotations, fit_evaluations,
             prefits=None, prefit_evaluations=300):
-    """The ``assignments`` best finger assignments of one contact set (best-screened, or of
-    least brief-fit cost among the ``prefits`` best-screened), fitted."""
-    targets = contact_set.points + evaluator.hand.fingertip_radius * contact_set.normals
-    perms = np.array(_assignments(evaluator.n_fingers, rng))
-    screened, rotvecs = fitter.screen(targets, perms, rng, screen_rotations)
+    """The ``assignments`` best (contact set, finger assignment) pairs of one contact set and its
+    variants (``contact_sets``: the set, then its mirror images), best-screened or of least
+    brief-fit cost among the ``prefits`` best-screened, fitted."""
+    F = evaluator.n_fingers
+    perms = np.array(_assignments(F, rng))
+    targets, screened, starts = [], [], []
+    for contact_set in contact_sets:
+        targets.append(contact_set.points + evaluator.hand.fingertip_radius * contact_set.normals)
+        cost, rotvecs = fitter.screen(targets[-1], perms, rng, screen_rotations)
+        screened.append(cost)
+        starts.append(np.concatenate([np.zeros_like(rotvecs), rotvecs], axis=1))
+    screened, starts = np.concatenate(screened), np.concatenate(starts)  # pair p: set p // A
+    A = len(perms)
+    pair_targets = [targets[p // A][perms[p % A]] for p in range(len(screened))]
     order = np.argsort(screened, kind="stable")
-    starts = np.concatenate([np.zeros_like(rotvecs), rotvecs], axis=1)  # the screen's rotations
     if prefits is not None and prefits > assignments:
-        brief = {int(a): fitter.fit(targets[perms[a]], rng, 1, prefit_evaluations, links=True,
-                                    start=starts[a]) for a in order[:prefits]}
-        order = np.array(sorted(brief, key=lambda a: brief[a].cost))  # stable: screen order
-        for a in order[:assignments]:
-            starts[a] = brief[a].coordinates
+        brief = {int(p): fitter.fit(pair_targets[p], rng, 1, prefit_evaluations, links=True,
+                                    start=starts[p]) for p in order[:prefits]}
+        order = np.array(sorted(brief, key=lambda p: brief[p].cost))  # stable: screen order
+        for p in order[:assignments]:
+            starts[p] = brief[p].coordinates
     out = []
-    for a in order[:assignments]:
-        perm = [int(i) for i in perms[a]]
-        fit = fitter.fit(targets[perm], rng, 2, fit_evaluations, links=True, start=starts[a])
+    for p in order[:assignments]:
+        contact_set, perm = contact_sets[p // A], [int(i) for i in perms[p % A]]
+        fit = fitter.fit(pair_targets[p], rng, 2, fit_evaluations, links=True, start=starts[p])
         palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
         x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,
                     evaluator.upper)

@@ -204,7 +204,7 @@ def test_brief_fits_choose_the_assignments_fitted_again(box):
     screened = {p: 0.1 * k for k, p in enumerate(perms)}  # screen order: perms[0] first
     brief = {perms[0]: 5.0, perms[1]: 4.0, perms[2]: 0.5, perms[3]: 3.0, perms[4]: 0.2}
     fitter = _ScriptedFitter(targets, screened, brief, {})
-    out = _fitted(box, fitter, found, np.random.default_rng(0), 2, 100, 1000, prefits=4,
+    out = _fitted(box, fitter, [found], np.random.default_rng(0), 2, 100, 1000, prefits=4,
                   prefit_evaluations=50)
     briefs = [f for f in fitter.fits if f[1] == 50]
     assert sorted(f[0] for f in briefs) == sorted(perms[:4])  # the 4 best-screened only
@@ -214,7 +214,7 @@ def test_brief_fits_choose_the_assignments_fitted_again(box):
         assert np.all(start == sum(10**k * v for k, v in enumerate(perm)))
     assert [tuple(c.assignment) for c in out] == [perms[2], perms[3]]
     fitter = _ScriptedFitter(targets, screened, brief, {})
-    _fitted(box, fitter, found, np.random.default_rng(0), 2, 100, 1000)
+    _fitted(box, fitter, [found], np.random.default_rng(0), 2, 100, 1000)
     assert [f[0] for f in fitter.fits] == [perms[0], perms[1]]
     assert all(np.all(f[2] == 0) for f in fitter.fits)
 
