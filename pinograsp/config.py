@@ -327,6 +327,12 @@ class SeedGraspConfig(ConfigSection):
         "epsilon stays within 1 %, competes with it for the palm fits: the screen and the brief "
         "fits choose the chirality with the finger assignment"
     )
+    fit_mirror_climb: int = Field(
+        SEED_DEFAULTS["fit_mirror_climb"], ge=0, description="contacts_first, fit_mirrors: "
+        "where no mirror image keeps the set's epsilon (an asymmetric object), its best image "
+        "is climbed hand-free for this many evaluations and competes if it regains 99 % of the "
+        "set's epsilon (pinograsp.mirrors); 0: no climb"
+    )
     near_feasible: float | None = Field(
         SEED_DEFAULTS["near_feasible"], gt=0, description="contacts_first: [m] the start is "
         "the candidate of the largest hand-free epsilon among those feasible or infeasible by at "

@@ -42,7 +42,7 @@ import numpy as np
 from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
-from .mirrors import mirror_images
+from .mirrors import climbed_mirror_image, mirror_images
 from .palm_fit import PalmFitter
 from .seed import FIT_SETTINGS, HAND_FREE_SETTINGS, SEED_DEFAULTS
 from .spatial import PalmPose
@@ -107,8 +107,8 @@ def contacts_first_candidates(
             ``climb_evaluations``, ``sigma``, ``patches``); by default
             :data:`pinograsp.seed.SEED_DEFAULTS`' ``hand_free_*``.
         fit: the palm fits' other settings (module docstring): ``prefits`` (None: none),
-            ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`), ``mirrors``
-            (:mod:`pinograsp.mirrors`); by
+            ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`), ``mirrors``,
+            ``mirror_climb`` (:mod:`pinograsp.mirrors`); by
             default :data:`pinograsp.seed.SEED_DEFAULTS`' ``fit_*``.
     """
     hand = evaluator.hand
@@ -126,9 +126,7 @@ def contacts_first_candidates(
                                    **search):
         if found.epsilon <= 0:
             continue
-        # the set and (fit_mirrors) its best mirror image compete for the fits
-        variants = [found, *mirror_images(evaluator, found)[:1]] if fitting["mirrors"] \
-            else [found]
+        variants = [found, *_mirrored(evaluator, found, rng, fitting, search["patches"])]
         fitted: list[ContactSet] = []
         for pull in pulls:
             contact_sets = [pulled(evaluator, variant, pull) for variant in variants]
@@ -138,6 +136,19 @@ def contacts_first_candidates(
             out += _fitted(evaluator, fitter, contact_sets, rng, assignments, screen_rotations,
                            fit_evaluations, fitting["prefits"], fitting["prefit_evaluations"])
     return sorted(out, key=lambda c: c.cost)
+
+
+def _mirrored(evaluator, found, rng, fitting, patches) -> list[ContactSet]:
+    """The set's best mirror image that competes with it for the fits (``fit_mirrors``; where
+    none keeps its epsilon, with ``fit_mirror_climb`` evaluations, its best image climbed), or
+    none (:mod:`pinograsp.mirrors`)."""
+    if not fitting["mirrors"]:
+        return []
+    images = mirror_images(evaluator, found)[:1]
+    if not images and fitting["mirror_climb"] > 0:
+        climbed = climbed_mirror_image(evaluator, found, rng, fitting["mirror_climb"], patches)
+        images = [climbed] if climbed is not None else []
+    return images
 
 
 def _with_defaults(prefix: str, names: tuple[str, ...], given: dict | None) -> dict:

@@ -13,7 +13,12 @@ of mass normal to the principal axes of inertia, each reflected contact moved on
 surface point (an asymmetric object's reflected contacts miss its surface) and scored again;
 the images whose epsilon stays within ``tolerance`` of the set's are returned, the best first.
 Two images that a rotation of the object carries onto each other are the same for the hand; on
-a box all three reflections are, so callers usually keep one (``best``).
+a box all three reflections are, so callers usually keep one (the first).
+
+:func:`climbed_mirror_image`: on an object without such a plane (the paper's duck: its images
+keep 10-80 % of the set's epsilon) the best image is climbed hand-free from where it landed, and
+kept when it regains the set's epsilon: a set of the other chirality near the mirrored
+contacts.
 """
 
 from __future__ import annotations
@@ -21,10 +26,13 @@ from __future__ import annotations
 import numpy as np
 
 from .evaluation import GraspEvaluator
-from .hand_free import ContactSet, hand_free_epsilons
+from .hand_free import ContactSet, climb_contact_sets, hand_free_epsilons
 
 #: an image is kept when its epsilon is at least (1 - this) of the set's
 MIRROR_TOLERANCE = 0.01
+#: the climb of :func:`climbed_mirror_image`: its first step (a fraction of the chart's box)
+#: and population
+CLIMB_SIGMA, CLIMB_POPSIZE = 0.01, 16
 
 
 def principal_planes(evaluator: GraspEvaluator) -> np.ndarray:
@@ -64,3 +72,25 @@ def mirror_images(
         if epsilon >= (1.0 - tolerance) * contact_set.epsilon:
             images.append(ContactSet(epsilon, coords, surface.points, surface.normals))
     return sorted(images, key=lambda s: -s.epsilon)
+
+
+def climbed_mirror_image(
+    evaluator: GraspEvaluator, contact_set: ContactSet, rng: np.random.Generator,
+    evaluations: int, patches: float | None = None, tolerance: float = MIRROR_TOLERANCE,
+) -> ContactSet | None:
+    """The set's image of the largest epsilon (any), climbed hand-free for ``evaluations``
+    (:func:`~pinograsp.hand_free.climb_contact_sets`: CMA-ES from a step of
+    :data:`CLIMB_SIGMA`, ``patches`` [deg] keeping its contacts on their smooth patches), if it
+    reaches ``(1 - tolerance)`` of the set's epsilon; else None."""
+    images = mirror_images(evaluator, contact_set, tolerance=1.0)
+    if not images or images[0].epsilon <= 0:
+        return None
+    F, dim = evaluator.n_fingers, evaluator.dim
+    coords, eps = climb_contact_sets(
+        evaluator, images[0].coords.reshape(1, -1), np.array([images[0].epsilon]), rng,
+        evaluations, CLIMB_POPSIZE, CLIMB_SIGMA, patches,
+    )
+    if eps[0] < (1.0 - tolerance) * contact_set.epsilon:
+        return None
+    surface = evaluator.chart.map(coords[0].reshape(F, dim))
+    return ContactSet(float(eps[0]), coords[0].reshape(F, dim), surface.points, surface.normals)

@@ -61,6 +61,9 @@ SEED_DEFAULTS = {
     # contacts_first: each contact set's mirror image through a principal plane of the object
     # (pinograsp.mirrors), where its epsilon stays, competes with it for the fits
     "fit_mirrors": False,
+    # fit_mirrors: where no image keeps the set's epsilon, its best image climbed hand-free for
+    # this many evaluations competes if it regains it (0: no climb)
+    "fit_mirror_climb": 0,
     # [m] the largest total violation of a contacts-first start the search is left to repair
     # (None: any, the approach seed its fallback; session 13 had 2 mm, docs/best_known.md)
     "repairable_violation": None,
@@ -80,7 +83,7 @@ HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma", "patche
 #: the palm fits' settings beyond ``fit_evaluations`` (``SEED_DEFAULTS`` and the configuration
 #: name them ``fit_<name>``; :func:`pinograsp.contacts_first.contacts_first_candidates` takes
 #: them as ``fit={<name>: ...}``)
-FIT_SETTINGS = ("prefits", "prefit_evaluations", "tips", "mirrors")
+FIT_SETTINGS = ("prefits", "prefit_evaluations", "tips", "mirrors", "mirror_climb")
 
 
 class NoFeasibleGraspError(PinograspError):
@@ -232,7 +235,8 @@ def find_seed_grasp(
             (:func:`pinograsp.hand_free.best_contact_sets`: ``samples``, ``climbs``,
             ``climb_evaluations``, ``sigma``, ``patches``).
         fit: ``contacts_first``: more settings of the palm fits (``prefits``,
-            ``prefit_evaluations``, ``tips``, ``mirrors``; :data:`FIT_SETTINGS`).
+            ``prefit_evaluations``, ``tips``, ``mirrors``, ``mirror_climb``;
+            :data:`FIT_SETTINGS`).
         near_feasible: [m] ``contacts_first``: choose the start by its set's hand-free epsilon
             among the candidates feasible or infeasible by at most this
             (:func:`contacts_first_seed_grasp`).

@@ -154,3 +154,50 @@ def test_fit_mirrors_adds_image_candidates_on_the_box(box):
     assert [source(c) for c in plain] == ["set"] * 4
     sources = [source(c) for c in mirrored]
     assert len(sources) == 4 and set(sources) == {"set", "image"}  # this seed: both compete
+
+
+def test_a_climbed_image_regains_the_sets_epsilon_or_is_none(duck):
+    """climbed_mirror_image: the duck's best image, climbed from where it landed, is returned
+    when it reaches 99 % of the set's epsilon (then with its climbed epsilon, recomputed from
+    its coordinates), else None; determined by the seed."""
+    from pinograsp.mirrors import climbed_mirror_image
+
+    (found,) = best_contact_sets(duck, np.random.default_rng(1), 1, evaluations=300, **SEARCH)
+    start = mirror_images(duck, found, tolerance=1.0)[0]
+    kept = climbed_mirror_image(duck, found, np.random.default_rng(0), 1500, tolerance=0.5)
+    assert kept is not None and kept.epsilon > start.epsilon
+    assert kept.epsilon == hand_free_epsilons(duck, kept.coords.reshape(1, -1))[0]
+    again = climbed_mirror_image(duck, found, np.random.default_rng(0), 1500, tolerance=0.5)
+    np.testing.assert_array_equal(again.coords, kept.coords)
+    assert climbed_mirror_image(duck, found, np.random.default_rng(0), 1500,
+                                tolerance=1 - kept.epsilon / found.epsilon - 1e-9) is None
+    assert climbed_mirror_image(duck, found, np.random.default_rng(0), 1500,
+                                tolerance=1 - kept.epsilon / found.epsilon + 1e-9) is not None
+
+
+@pytest.mark.parametrize("obj, climb, climbs", [("duck", 0, 0), ("duck", 700, 1), ("box", 700, 0)])
+def test_an_image_is_climbed_only_where_none_keeps_the_epsilon(request, monkeypatch, obj, climb,
+                                                               climbs):
+    """fit_mirror_climb reaches the climb (its evaluations and the hand-free patches), and only
+    where no image keeps the set's epsilon (the duck; the box's images do); the climbed image
+    competes with the set in the fits."""
+    import pinograsp.contacts_first as cf
+
+    ev = request.getfixturevalue(obj)
+    calls, fitted_sets = [], []
+
+    def spy_climb(evaluator, found, rng, evaluations, patches):
+        calls.append((evaluations, patches))
+        return ContactSet(found.epsilon, found.coords + 0.0, found.points, found.normals)
+
+    def spy_fitted(evaluator, fitter, contact_sets, *args):
+        fitted_sets.append(len(contact_sets))
+        return []
+
+    monkeypatch.setattr(cf, "climbed_mirror_image", spy_climb)
+    monkeypatch.setattr(cf, "_fitted", spy_fitted)
+    cf.contacts_first_candidates(
+        ev, np.random.default_rng(0), sets=1, hand_free_evaluations=200, pulls=(0.0,),
+        hand_free={**SEARCH, "patches": 45.0}, fit={"mirrors": True, "mirror_climb": climb})
+    assert calls == [(climb, 45.0)] * climbs
+    assert fitted_sets == [2 if (obj == "box" or climbs) else 1]
