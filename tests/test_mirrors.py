@@ -83,9 +83,14 @@ def test_images_that_lose_epsilon_are_dropped(duck):
     assert mirror_images(duck, found) == []
     wide = mirror_images(duck, found, tolerance=1.0)
     assert wide and all(i.epsilon < 0.99 * found.epsilon for i in wide)
-    for image in wide:  # on the surface
-        _, distance = duck.object.closest_points(image.points)
-        assert np.max(np.abs(distance)) < 1e-9
+    landed = [duck.object.closest_points(reflected(found.points, found.normals, plane)[0])[0]
+              for plane in principal_planes(duck)]
+    for image in wide:  # the reflected contacts' nearest surface points
+        assert sum(np.allclose(image.points, near.points, atol=1e-7) for near in landed) == 1
+    best = wide[0].epsilon / found.epsilon  # the tolerance's boundary
+    assert mirror_images(duck, found, tolerance=1 - best - 1e-9) == []
+    kept = mirror_images(duck, found, tolerance=1 - best + 1e-9)
+    assert [i.epsilon for i in kept] == [wide[0].epsilon]
     flat = ContactSet(0.0, found.coords, found.points, found.normals)
     assert mirror_images(duck, flat, tolerance=1.0) == []
 
