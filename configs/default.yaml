@@ -29,9 +29,15 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # longer (hand_free_sigma 0.03, hand_free_evaluations 3000): the duck's hand-free maxima lie
 # beyond the narrow climbs' reach; over 40 validated seeds duck median 0.2190 -> 0.2246, 26 of 40
 # better (p = 0.04), box not changed that 40 seeds can show (0.3135 -> 0.3120, p = 0.47);
-# docs/best_known.md "Session 18"
+# docs/best_known.md "Session 18"; each contact set's mirror image through a principal plane of the
+# object competes with it for the palm fits (fit_mirrors, pinograsp/mirrors.py: a right hand
+# reaches a set and its image differently; the box has images of every set's epsilon, the duck
+# none, its runs unchanged): over 40 validated box seeds median 0.3120 -> 0.3166, 26 of 40 better
+# (p = 0.007), worst run 0.2743 -> 0.2913, within 10 % of the best known 30 -> 37, all 40 holding
+# (docs/best_known.md "Session 19")
 seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
-             fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000}
+             fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000,
+             fit_mirrors: true}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
 # most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15");
 # each contact stays on the smooth patch it starts on, a step across an edge sharper than 60
