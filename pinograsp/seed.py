@@ -75,6 +75,9 @@ SEED_DEFAULTS = {
     "near_feasible": None,
 }
 
+#: near_feasible: sets whose epsilons differ by less than this (relative) count as one set
+SAME_EPSILON = 1e-6
+
 #: the hand-free search's settings beyond ``hand_free_evaluations`` (``SEED_DEFAULTS`` and the
 #: configuration name them ``hand_free_<name>``; :func:`pinograsp.hand_free.best_contact_sets`
 #: takes them as ``<name>``)
@@ -410,7 +413,9 @@ def contacts_first_seed_grasp(
         near = batch.feasible | ((batch.violation > 0) & (batch.violation <= near_feasible))
         if near.any():
             eps = np.array([c.epsilon for c in candidates])
-            eligible = np.flatnonzero(near & (eps == eps[near].max()))
+            # the largest set's candidates, and its mirror image's (fit_mirrors: its epsilon
+            # differs by about 1e-7 relative, the friction pyramids turned with the normals)
+            eligible = np.flatnonzero(near & (eps >= eps[near].max() * (1 - SAME_EPSILON)))
             k = int(eligible[np.argmax(batch.quality[eligible])])
     result = evaluator.evaluate(X[k])
     evaluations = approach.evaluations + len(X) + 1

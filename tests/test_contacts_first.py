@@ -265,6 +265,9 @@ def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
         ([(far[0], 0.40), (feasible[1], 0.25), (feasible[0], 0.25)],
          max(feasible[:2], key=lambda i: batch.quality[i])),
         ([(far[0], 0.40)], far[0]),  # none near: the best-scored, as without the rule
+        # a set and its mirror image (fit_mirrors): epsilons 1e-7 apart are one set's
+        ([(feasible[0], 0.20), (near[1], 0.30), (near[0], 0.30 * (1 - 1e-7))], near[0]),
+        ([(near[1], 0.30), (near[0], 0.30 * (1 - 1e-5))], near[1]),  # 1e-5 apart: two sets
     ]
     for given, start in cases:
         cands = [ContactsFirstCandidate(X[i], e, 0.0, (0, 1, 2, 3, 4)) for i, e in given]

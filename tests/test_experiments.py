@@ -704,6 +704,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.hand_free_climb_evaluations=44", "seed_grasp.hand_free_sigma=0.02",
                    "seed_grasp.hand_free_patches=30", "seed_grasp.fit_prefits=9",
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
+                   "seed_grasp.fit_mirrors=false", "seed_grasp.fit_mirror_climb=66",
                    "seed_grasp.near_feasible=0.0003",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
@@ -711,7 +712,8 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                     "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5,
                     "search": {"samples": 33, "climbs": 3, "climb_evaluations": 44,
                                 "sigma": 0.02, "patches": 30.0},
-                    "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True},
+                    "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True,
+                                "mirrors": False, "mirror_climb": 66},
                     "near": 0.0003}
 
 
