@@ -18,7 +18,11 @@ topology of the best grasps known (``docs/best_known.md``). This start goes the 
    ``assignments`` of least brief-fit cost are the ones fitted again, from where the brief fit
    ended: the screen (reach alone, at offset 0) ranked the assignment that puts the box's
    best-known contact arrangement within reach 10th of 120 (seed 104, ``docs/best_known.md``,
-   "Session 17");
+   "Session 17"). With ``mirrors`` (``seed_grasp.fit_mirrors``) the set's best mirror image
+   through a principal plane of the object (:mod:`pinograsp.mirrors`, where it keeps the set's
+   epsilon) is screened too, and the (set or image, assignment) pairs compete for the brief
+   fits and fits: a right hand reaches a set and its image differently (``docs/best_known.md``,
+   "Session 19");
 3. the resulting ``sets`` × ``pulls`` × ``assignments`` candidates (each set as found and pulled
    in, :func:`pulled`) are returned ordered by their fit's cost
    for the full evaluator to score (:func:`pinograsp.seed.contacts_first_seed_grasp`).
