@@ -31,18 +31,33 @@ def allegro_left():
     return pg.load_hand("allegro_left")
 
 
-@pytest.fixture(scope="module")
-def box(dlr):
-    """The DLR/HIT II's evaluator on the paper's parallelepiped: direction chart, weighted
-    objective, the defaults otherwise (one per test module; a module may define its own
-    ``box``, as tests/test_tools_contracted_start.py does)."""
+def _paper_evaluator(hand, name: str):
+    """The hand's evaluator on a paper object: direction chart, weighted objective, the
+    defaults otherwise."""
     from pinograsp.charts import make_chart
     from pinograsp.evaluation import GraspEvaluator
     from pinograsp.objectives import Objective
     from pinograsp.objects import load_object
 
-    obj = load_object("parallelepiped")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
+    obj = load_object(name)
+    return GraspEvaluator(hand, obj, make_chart("direction", obj), Objective("weighted"))
+
+
+@pytest.fixture(scope="module")
+def box(dlr):
+    """The DLR/HIT II's evaluator on the paper's parallelepiped: direction chart, weighted
+    objective, the defaults otherwise (one per test module; a module may define its own
+    ``box``, as tests/test_tools_contracted_start.py does)."""
+    ev = _paper_evaluator(dlr, "parallelepiped")
+    yield ev
+    ev.close()
+
+
+@pytest.fixture(scope="module")
+def duck(dlr):
+    """The DLR/HIT II's evaluator on the paper's duck, as ``box`` (a module may define its own
+    ``duck``)."""
+    ev = _paper_evaluator(dlr, "duck")
     yield ev
     ev.close()
 

@@ -16,19 +16,6 @@ def box_set(box):
     return found
 
 
-@pytest.fixture(scope="module")
-def duck(dlr):
-    from pinograsp.charts import make_chart
-    from pinograsp.evaluation import GraspEvaluator
-    from pinograsp.objectives import Objective
-    from pinograsp.objects import load_object
-
-    obj = load_object("duck")
-    ev = GraspEvaluator(dlr, obj, make_chart("direction", obj), Objective("weighted"))
-    yield ev
-    ev.close()
-
-
 def test_a_reflection_is_an_involution_that_keeps_the_plane():
     rng = np.random.default_rng(0)
     plane = rng.normal(size=3)
