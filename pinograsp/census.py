@@ -80,9 +80,7 @@ def census_start(
     normals = surface.normals.reshape(poses, F, 3)
     faces = surface.faces.reshape(poses, F)
     keep = obj.signed_distance(t) >= 0  # a palm inside the object: hopeless
-    removed = getattr(chart, "removed_face", None)
-    if removed is not None:
-        keep &= ~np.any(faces == removed, axis=1)
+    keep &= np.all(chart.holds(faces), axis=1)
     if max_palm_offset is not None:
         targets = points + r * normals
         d = t - (targets.mean(axis=1) - R @ centre_P)

@@ -68,6 +68,11 @@ class Chart(ABC):
     def domain_share(self) -> np.ndarray:
         """(m,) the share of the coordinate box that maps onto each face (sums to 1)."""
 
+    def holds(self, faces: np.ndarray) -> np.ndarray:
+        """(N,) bool: which of the faces (N,) the chart maps coordinates onto (all but a
+        :class:`DiscChart`'s removed triangle)."""
+        return np.ones(np.shape(faces), dtype=bool)
+
     def clip(self, coords: np.ndarray) -> np.ndarray:
         return np.clip(np.atleast_2d(np.asarray(coords, dtype=float)), self.lower, self.upper)
 
@@ -187,9 +192,12 @@ class DiscChart(Chart):
         points = np.einsum("ij,ijk->ik", bary, self.object.vertices[corners])
         return SurfacePoints(points, self.object.face_normals[faces], faces)
 
+    def holds(self, faces: np.ndarray) -> np.ndarray:
+        return np.asarray(faces) != self.removed_face
+
     def inverse(self, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
         faces = np.asarray(faces)
-        if np.any(faces == self.removed_face):
+        if not np.all(self.holds(faces)):
             raise ChartError("a point on the removed triangle has no disc coordinates")
         corners = self.object.faces[faces]
         bary = barycentric(self.object.vertices[corners], np.asarray(points, float))

@@ -173,8 +173,7 @@ def pulled(evaluator: GraspEvaluator, contact_set: ContactSet, pull: float) -> C
     d = p.mean(axis=0) - p
     d -= np.sum(d * n, axis=1, keepdims=True) * n
     near, _ = evaluator.object.closest_points(p + pull * d)
-    removed = getattr(evaluator.chart, "removed_face", None)
-    if removed is not None and np.any(near.faces == removed):
+    if not np.all(evaluator.chart.holds(near.faces)):
         return contact_set  # the chart cannot hold it pulled: as found
     coords = evaluator.chart.inverse(near.points, near.faces)
     return ContactSet(contact_set.epsilon, coords, near.points, near.normals)

@@ -46,6 +46,14 @@ class ContactSet:
     normals: np.ndarray
 
 
+def contact_set_at(evaluator: GraspEvaluator, coords: np.ndarray, epsilon: float) -> ContactSet:
+    """The contact set of chart coordinates ``coords`` (F·dim,) or (F, dim) whose epsilon is
+    ``epsilon``: its surface points and normals from the chart."""
+    coords = np.asarray(coords, float).reshape(evaluator.n_fingers, evaluator.dim)
+    surface = evaluator.chart.map(coords)
+    return ContactSet(float(epsilon), coords, surface.points, surface.normals)
+
+
 def hand_free_epsilons(evaluator: GraspEvaluator, C: np.ndarray) -> np.ndarray:
     """Epsilon (N,) of contact sets given as chart coordinates C (N, F·dim); 0 without force
     closure (a chart maps no coordinates onto a face it removes)."""
@@ -102,10 +110,7 @@ def best_contact_sets(
     last = np.argsort(-eps, kind="stable")[:sets]
     coords, eps = climb_contact_sets(evaluator, starts[last], eps[last], rng, evaluations,
                                      popsize, sigma, patches)
-    found = []
-    for c, e in zip(coords, eps, strict=True):
-        surface = evaluator.chart.map(c.reshape(F, dim))
-        found.append(ContactSet(float(e), c.reshape(F, dim), surface.points, surface.normals))
+    found = [contact_set_at(evaluator, c, e) for c, e in zip(coords, eps, strict=True)]
     return sorted(found, key=lambda s: -s.epsilon)
 
 

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .evaluation import GraspEvaluator
-from .hand_free import ContactSet, climb_contact_sets, hand_free_epsilons
+from .hand_free import ContactSet, climb_contact_sets, contact_set_at, hand_free_epsilons
 
 #: an image is kept when its epsilon is at least (1 - this) of the set's
 MIRROR_TOLERANCE = 0.01
@@ -60,17 +60,15 @@ def mirror_images(
     if contact_set.epsilon <= 0:
         return []
     images = []
-    removed = getattr(evaluator.chart, "removed_face", None)
     for plane in principal_planes(evaluator):
         points, _ = reflected(contact_set.points, contact_set.normals, plane)
         near, _ = evaluator.object.closest_points(points)
-        if removed is not None and np.any(near.faces == removed):
+        if not np.all(evaluator.chart.holds(near.faces)):
             continue  # the chart cannot hold the image
         coords = evaluator.chart.inverse(near.points, near.faces)
-        surface = evaluator.chart.map(coords)
         epsilon = float(hand_free_epsilons(evaluator, coords.reshape(1, -1))[0])
         if epsilon >= (1.0 - tolerance) * contact_set.epsilon:
-            images.append(ContactSet(epsilon, coords, surface.points, surface.normals))
+            images.append(contact_set_at(evaluator, coords, epsilon))
     return sorted(images, key=lambda s: -s.epsilon)
 
 
@@ -85,12 +83,10 @@ def climbed_mirror_image(
     images = mirror_images(evaluator, contact_set, tolerance=1.0)
     if not images or images[0].epsilon <= 0:
         return None
-    F, dim = evaluator.n_fingers, evaluator.dim
     coords, eps = climb_contact_sets(
         evaluator, images[0].coords.reshape(1, -1), np.array([images[0].epsilon]), rng,
         evaluations, CLIMB_POPSIZE, CLIMB_SIGMA, patches,
     )
     if eps[0] < (1.0 - tolerance) * contact_set.epsilon:
         return None
-    surface = evaluator.chart.map(coords[0].reshape(F, dim))
-    return ContactSet(float(eps[0]), coords[0].reshape(F, dim), surface.points, surface.normals)
+    return contact_set_at(evaluator, coords[0], eps[0])

@@ -135,9 +135,8 @@ def surface_samples(evaluator: GraspEvaluator, rng: np.random.Generator, n: int)
     tri = obj.vertices[obj.faces[faces]]
     points = tri[:, 0] + u[:, None] * (tri[:, 1] - tri[:, 0]) + v[:, None] * (tri[:, 2] - tri[:, 0])
     chart = evaluator.chart
-    if getattr(chart, "removed_face", None) is not None:
-        keep = faces != chart.removed_face
-        points, faces = points[keep], faces[keep]
+    keep = chart.holds(faces)
+    points, faces = points[keep], faces[keep]
     coords = chart.inverse(points, faces)
     return coords
 
@@ -588,9 +587,7 @@ def approach_and_close(
         contact_tips = tips[first - 1, rows] + a * (tips[first, rows] - tips[first - 1, rows])
         surface, _ = obj.closest_points(contact_tips)
         chart = evaluator.chart
-        if getattr(chart, "removed_face", None) is not None and np.any(
-            surface.faces == chart.removed_face
-        ):
+        if not np.all(chart.holds(surface.faces)):
             return None
         if blocked_by_links:
             # the closing as GraspIt!'s auto-grasp simulates it: a finger that crosses another or

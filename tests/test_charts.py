@@ -139,3 +139,21 @@ def test_unknown_chart_kind(obj):
         UnknownNameError, match="unknown chart 'uv'; available: auto, direction, disc, projection"
     ):
         make_chart("uv", obj)
+
+
+@pytest.mark.parametrize("kind", ["disc", "direction", "projection"])
+def test_a_chart_holds_every_face_but_a_discs_removed_triangle(kind):
+    """Chart.holds: the faces a chart maps coordinates onto, as a mask of the faces given (any
+    shape): every face but the disc's removed triangle, which its inverse refuses."""
+    obj = load_object("parallelepiped")
+    options = {"removed_face": 3} if kind == "disc" else {}
+    chart = make_chart(kind, obj, **options)
+    faces = np.arange(len(obj.faces)).reshape(2, -1)
+    held = chart.holds(faces)
+    assert held.shape == faces.shape and held.dtype == bool
+    expected = faces != 3 if kind == "disc" else np.ones_like(faces, dtype=bool)
+    np.testing.assert_array_equal(held, expected)
+    if kind == "disc":
+        points = obj.vertices[obj.faces[[3]]].mean(axis=1)
+        with pytest.raises(ChartError):
+            chart.inverse(points, np.array([3]))

@@ -132,3 +132,20 @@ def test_a_closing_blocked_by_its_links_is_no_approach():
             bad += bool(kinds & {"finger_collision", "penetration"})
         share[blocked] = bad / returned
     assert share[True] <= 0.15 and share[False] >= 0.3, share
+
+
+def test_surface_samples_leave_out_the_faces_the_chart_cannot_hold():
+    """surface_samples on a disc chart: no sample on its removed triangle (whose points the
+    chart's inverse refuses), so fewer than asked; every other sample's coordinates map back
+    to it."""
+    from types import SimpleNamespace
+
+    from pinograsp.seed import surface_samples
+
+    obj = load_object("parallelepiped")
+    chart = make_chart("disc", obj, removed_face=0)
+    n = 20000  # the box has 1,880 triangles of equal area: about 11 samples on the removed one
+    coords = surface_samples(SimpleNamespace(object=obj, chart=chart), np.random.default_rng(2), n)
+    assert n - 40 < len(coords) < n
+    faces = chart.map(coords).faces
+    assert not np.any(faces == 0) and np.all(chart.holds(faces))
