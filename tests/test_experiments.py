@@ -247,8 +247,11 @@ def test_hands_and_objects_commands(capsys):
     assert "parallelepiped   1880 triangles" in out and "duck" in out
 
 
-@pytest.mark.parametrize("method", ["hybrid", "pswarm_hybrid", "cmaes_hybrid"])
-def test_hybrid_run_refines_within_the_budget(tmp_path, method):
+# seeds whose quick start leaves a feasible candidate to refine (IPOPT starts from feasible ones
+# only; cmaes_hybrid's last population from seed 4's infeasible start has none)
+@pytest.mark.parametrize(("method", "seed"), [("hybrid", 4), ("pswarm_hybrid", 4),
+                                              ("cmaes_hybrid", 2)])
+def test_hybrid_run_refines_within_the_budget(tmp_path, method, seed):
     out = tmp_path / method
     code = run_set(
         CONFIGS / "default.yaml",
@@ -256,9 +259,9 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method):
         f"optimizer.method={method}",
         "optimizer.max_evaluations=300",
         "optimizer.refine_starts=1",
-        "seed=4",
+        f"seed={seed}",
         "output.figures=false",
-        *SESSION16_FITS,
+        *QUICK_HAND_FREE,
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -320,7 +323,7 @@ def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
         "optimizer.max_evaluations=420",
         "optimizer.refine_interval=100",
         "seed=4",
-        *SESSION16_FITS,
+        *QUICK_HAND_FREE,
         "output.figures=false",
     )
     assert code == 0
@@ -391,7 +394,7 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed(tmp_path, monkeypatch):
     out = tmp_path / "hybrid"
     code = run_set(CONFIGS / "default.yaml", out, "optimizer.method=hybrid",
                    "optimizer.max_evaluations=300", "seed=4", "output.figures=false",
-                   *SESSION16_FITS)
+                   *QUICK_HAND_FREE)
     assert code == 130
     r = json.loads((out / "result.json").read_text())
     assert r["status"] == "interrupted" and r["final"]["feasible"]

@@ -15,11 +15,14 @@ from pinograsp.config import validate_run_config
 from pinograsp.errors import ConfigError
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-# a seed whose seed-grasp search is short under the default feasibility (967 evaluations)
+# a short run of the default configuration: few evaluations and a small seed stage (a small
+# hand-free search, the session-16 palm fits); these tests are about the validation
 QUICK = ["--set", "seed=2", "--set", "optimizer.max_evaluations=100", "--set",
          "output.figures=false", "--set", "validation.candidates=2",
          "--set", "seed_grasp.assignments=4", "--set", "seed_grasp.fit_evaluations=500",
-         "--set", "seed_grasp.fit_prefits=null", "--set", "seed_grasp.fit_tips=false"]
+         "--set", "seed_grasp.fit_prefits=null", "--set", "seed_grasp.fit_tips=false",
+         "--set", "seed_grasp.hand_free_samples=100", "--set", "seed_grasp.hand_free_climbs=4",
+         "--set", "seed_grasp.hand_free_evaluations=300"]
 
 
 @pytest.fixture(scope="module")
