@@ -303,6 +303,12 @@ class SeedGraspConfig(ConfigSection):
         "step across an edge sharper than this puts it on the edge; pinograsp.surface_patches; "
         "null: contacts move freely)"
     )
+    hand_free_polished: int | None = Field(
+        SEED_DEFAULTS["hand_free_polished"], ge=1, description="contacts_first: the brief "
+        "climbs' best this many are polished (hand_free_evaluations each) and the contact_sets "
+        "best of them fitted (null: contact_sets; a brief climb's epsilon ranks poorly what "
+        "its polish reaches, docs/best_known.md \"Session 20\")"
+    )
     fit_evaluations: int = Field(
         SEED_DEFAULTS["fit_evaluations"], ge=1, description="contacts_first: cost evaluations of "
         "each of a palm fit's two climbs"

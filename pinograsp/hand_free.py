@@ -79,6 +79,7 @@ def best_contact_sets(
     climb_evaluations: int = SEED_DEFAULTS["hand_free_climb_evaluations"],
     climb_sigma: float = 0.03,
     patches: float | None = None,
+    polished: int | None = None,
 ) -> list[ContactSet]:
     """The best hand-free contact sets (module docstring), largest epsilon first; the defaults
     are the run's (:data:`pinograsp.seed.SEED_DEFAULTS`).
@@ -98,6 +99,10 @@ def best_contact_sets(
         patches: [deg] the last climbs keep each contact on the smooth patch it starts on
             (:class:`~pinograsp.surface_patches.PatchKeeper`: a step across an edge sharper than
             this puts the contact on the edge); None: contacts move freely.
+        polished: the last climbs start from this many (the best brief climbs, or samples),
+            and the ``sets`` best of them are returned (None: ``sets``): a brief climb's
+            epsilon ranks poorly what its polish reaches (on the duck the best of 64 polished
+            came from the 4th to 24th brief climb, ``docs/best_known.md``, "Session 20").
     """
     F, dim = evaluator.n_fingers, evaluator.dim
     drawn = surface_samples(evaluator, rng, samples * F)  # fewer where a chart removes a face
@@ -107,11 +112,11 @@ def best_contact_sets(
         first = np.argsort(-eps, kind="stable")[:climbs]
         starts, eps = climb_contact_sets(evaluator, starts[first], eps[first], rng,
                                          climb_evaluations, 10, climb_sigma)
-    last = np.argsort(-eps, kind="stable")[:sets]
+    last = np.argsort(-eps, kind="stable")[: max(sets, polished or sets)]
     coords, eps = climb_contact_sets(evaluator, starts[last], eps[last], rng, evaluations,
                                      popsize, sigma, patches)
     found = [contact_set_at(evaluator, c, e) for c, e in zip(coords, eps, strict=True)]
-    return sorted(found, key=lambda s: -s.epsilon)
+    return sorted(found, key=lambda s: -s.epsilon)[:sets]
 
 
 def climb_contact_sets(

@@ -51,6 +51,9 @@ SEED_DEFAULTS = {
     "hand_free_sigma": 0.01,
     # [deg] the last climbs keep each contact on its smooth patch (pinograsp.surface_patches)
     "hand_free_patches": None,
+    # the brief climbs' best this many are polished, the contact_sets best of them fitted
+    # (None: contact_sets, each polished set fitted)
+    "hand_free_polished": None,
     "fit_evaluations": 500,
     # the palm fits (pinograsp.contacts_first): the best-screened assignments fitted briefly
     # first, the least brief-fit cost fitted again (None: the screen alone chooses), and the
@@ -81,7 +84,7 @@ SAME_EPSILON = 1e-6
 #: the hand-free search's settings beyond ``hand_free_evaluations`` (``SEED_DEFAULTS`` and the
 #: configuration name them ``hand_free_<name>``; :func:`pinograsp.hand_free.best_contact_sets`
 #: takes them as ``<name>``)
-HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma", "patches")
+HAND_FREE_SETTINGS = ("samples", "climbs", "climb_evaluations", "sigma", "patches", "polished")
 
 #: the palm fits' settings beyond ``fit_evaluations`` (``SEED_DEFAULTS`` and the configuration
 #: name them ``fit_<name>``; :func:`pinograsp.contacts_first.contacts_first_candidates` takes

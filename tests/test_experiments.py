@@ -705,7 +705,8 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.repairable_violation=0.004", "seed_grasp.alternatives=5",
                    "seed_grasp.hand_free_samples=33", "seed_grasp.hand_free_climbs=3",
                    "seed_grasp.hand_free_climb_evaluations=44", "seed_grasp.hand_free_sigma=0.02",
-                   "seed_grasp.hand_free_patches=30", "seed_grasp.fit_prefits=9",
+                   "seed_grasp.hand_free_patches=30", "seed_grasp.hand_free_polished=7",
+                   "seed_grasp.fit_prefits=9",
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
                    "seed_grasp.fit_mirrors=false", "seed_grasp.fit_mirror_climb=66",
                    "seed_grasp.near_feasible=0.0003",
@@ -714,7 +715,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
                     "hand_free": 99, "fit": 77, "repairable": 0.004, "alternatives": 5,
                     "search": {"samples": 33, "climbs": 3, "climb_evaluations": 44,
-                                "sigma": 0.02, "patches": 30.0},
+                                "sigma": 0.02, "patches": 30.0, "polished": 7},
                     "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True,
                                 "mirrors": False, "mirror_climb": 66},
                     "near": 0.0003}

@@ -95,6 +95,33 @@ def test_brief_climbs_first_then_the_best_of_them_polished(box, monkeypatch):
     assert patches == [None, None, None, 45.0]  # the polish keeps the patches, not the climbs
 
 
+def test_more_brief_climbs_polished_than_sets_returned(box, monkeypatch):
+    """polished > sets: the ``polished`` best brief climbs are polished and the ``sets`` best
+    polished sets returned, best first (not the polish of the ``sets`` best brief climbs);
+    polished None or <= sets polishes ``sets``."""
+    import pinograsp.hand_free as hf
+
+    calls = []
+    real = hf.climb_contact_sets
+
+    def spy(evaluator, starts, start_epsilons, rng, evaluations, *args):
+        out = real(evaluator, starts, start_epsilons, rng, evaluations, *args)
+        calls.append((np.array(start_epsilons), out))
+        return out
+
+    monkeypatch.setattr(hf, "climb_contact_sets", spy)
+    kw = dict(sets=2, samples=40, evaluations=200, climbs=6, climb_evaluations=100)
+    found = hf.best_contact_sets(box, np.random.default_rng(5), **kw, polished=5)
+    (_, (_, brief_eps)), (polish_starts, (_, polished_eps)) = calls
+    assert np.array_equal(polish_starts, np.sort(brief_eps)[::-1][:5])  # the 5 best brief
+    assert [s.epsilon for s in found] == sorted(polished_eps, reverse=True)[:2]
+    for polished in (None, 1, 2):
+        calls.clear()
+        assert len(hf.best_contact_sets(box, np.random.default_rng(5), **kw,
+                                        polished=polished)) == 2
+        assert len(calls[1][0]) == 2
+
+
 def test_climbs_in_lockstep_are_the_climbs_one_by_one(box):
     """The lockstep climbs (one batch a generation) are, bit for bit, the same climbs run one
     after the other (each on its own cma seed and random stream), and leave numpy's global
