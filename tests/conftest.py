@@ -31,6 +31,32 @@ def allegro_left():
     return pg.load_hand("allegro_left")
 
 
+def contact_set_through(evaluator, points: np.ndarray):
+    """The hand-free contact set (:class:`pinograsp.hand_free.ContactSet`) at the surface points
+    nearest ``points`` (F, 3) [m], scored by the evaluator's hand-free epsilon."""
+    from pinograsp.hand_free import contact_set_at, hand_free_epsilons
+
+    near, _ = evaluator.object.closest_points(np.asarray(points, float))
+    coords = evaluator.chart.inverse(near.points, near.faces)
+    return contact_set_at(evaluator, coords, hand_free_epsilons(evaluator, coords.reshape(1, -1))[0])
+
+
+def disc_evaluator(hand, name: str, point: np.ndarray):
+    """The hand's evaluator on a paper object with a disc chart whose removed triangle is the
+    one nearest ``point`` (3,) [m] (the weighted objective, the defaults otherwise); and that
+    triangle's index."""
+    from pinograsp.charts import make_chart
+    from pinograsp.evaluation import GraspEvaluator
+    from pinograsp.objectives import Objective
+    from pinograsp.objects import load_object
+
+    obj = load_object(name)
+    near, _ = obj.closest_points(np.asarray(point, float)[None])
+    removed = int(near.faces[0])
+    chart = make_chart("disc", obj, removed_face=removed)
+    return GraspEvaluator(hand, obj, chart, Objective("weighted")), removed
+
+
 def _paper_evaluator(hand, name: str):
     """The hand's evaluator on a paper object: direction chart, weighted objective, the
     defaults otherwise."""

@@ -302,3 +302,23 @@ def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
     monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, **k: cands)
     seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=5e-4)
     assert np.array_equal(seed.x, X[feasible[0]])
+
+
+def test_a_pull_onto_a_disc_charts_removed_face_keeps_the_set_as_found(dlr, box):
+    """pulled: where the pulled contacts land on the disc chart's removed triangle, the set is
+    kept as found (the same object); on a chart that holds every face it is pulled."""
+    from conftest import contact_set_through, disc_evaluator
+
+    disc, removed = disc_evaluator(dlr, "parallelepiped", np.array([0.001, 0.002, -0.05]))
+    try:
+        centre = disc.object.vertices[disc.object.faces[removed]].mean(axis=0)
+        angles = 0.3 + 2 * np.pi * np.arange(5) / 5
+        ring = centre + 0.008 * np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+        found = contact_set_through(disc, ring)  # around the removed triangle, off it
+        assert disc.chart.holds(disc.object.closest_points(ring)[0].faces).all()
+        assert pulled(disc, found, 1.0) is found
+        assert pulled(disc, found, 0.5) is not found  # halfway in: off the removed triangle
+        everywhere = pulled(box, contact_set_through(box, ring), 1.0)
+        np.testing.assert_allclose(everywhere.points, np.tile(centre, (5, 1)), atol=1e-9)
+    finally:
+        disc.close()

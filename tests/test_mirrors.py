@@ -193,3 +193,31 @@ def test_an_image_is_climbed_only_where_none_keeps_the_epsilon(request, monkeypa
         hand_free={**SEARCH, "patches": 45.0}, fit={"mirrors": True, "mirror_climb": climb})
     assert calls == [(climb, 45.0)] * climbs
     assert fitted_sets == [2 if (obj == "box" or climbs) else 1]
+
+
+def test_an_image_on_a_disc_charts_removed_face_is_dropped(dlr, box):
+    """A disc chart cannot hold its removed triangle: the image that puts a contact there is
+    not returned, the others are the direction chart's images (same points, same epsilon)."""
+    from conftest import contact_set_through, disc_evaluator
+
+    top = np.array([0.003, 0.004, 0.05])  # on the +z end, off the principal planes
+    sides = [[0.0225, 0.002, 0.01], [-0.0225, -0.003, 0.012], [0.004, 0.025, -0.015],
+             [-0.002, -0.025, -0.011]]
+    points = np.array([top, *sides])
+    disc, removed = disc_evaluator(dlr, "parallelepiped", top * [1, 1, -1])  # top's z-image
+    try:
+        on_box, on_disc = contact_set_through(box, points), contact_set_through(disc, points)
+        assert on_box.epsilon > 0 and on_disc.epsilon == pytest.approx(on_box.epsilon, abs=1e-9)
+        everywhere, held = mirror_images(box, on_box), mirror_images(disc, on_disc)
+        assert len(everywhere) == 3 and len(held) == 2  # the box keeps epsilon in all three
+        below = [image for image in everywhere if image.points[0, 2] < 0]
+        assert len(below) == 1
+        near, _ = box.object.closest_points(below[0].points)
+        assert near.faces[0] == removed  # the dropped image's contact is on the removed face
+        kept = [image for image in everywhere if image.points[0, 2] > 0]
+        for ours, theirs in zip(sorted(held, key=lambda s: s.points[0, 0]),
+                                sorted(kept, key=lambda s: s.points[0, 0]), strict=True):
+            np.testing.assert_allclose(ours.points, theirs.points, atol=1e-9)
+            assert ours.epsilon == pytest.approx(theirs.epsilon, abs=1e-9)
+    finally:
+        disc.close()

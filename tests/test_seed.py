@@ -149,3 +149,34 @@ def test_surface_samples_leave_out_the_faces_the_chart_cannot_hold():
     assert n - 40 < len(coords) < n
     faces = chart.map(coords).faces
     assert not np.any(faces == 0) and np.all(chart.holds(faces))
+
+
+def test_an_approach_touching_a_disc_charts_removed_face_is_no_approach(box_evaluator, dlr):
+    """The same approach on a disc chart whose removed triangle one of its fingertips touches
+    returns nothing (the chart cannot hold that contact); on a disc that removes a triangle
+    none touches it returns the same contacts."""
+    from conftest import disc_evaluator
+
+    ev, obj = box_evaluator, box_evaluator.object
+    m = closing_motion(ev.hand)
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        face = int(rng.integers(len(obj.faces)))
+        args = (obj.vertices[obj.faces[face]].mean(axis=0), obj.face_normals[face],
+                float(rng.uniform(-3, 3)))
+        x = approach_and_close(ev, m, *args)
+        if x is not None:
+            break
+    assert x is not None
+    touched, _, _ = ev.decode(x)
+    for removed_at, expected in ((touched.points[0], None), (-touched.points[0], touched)):
+        disc, removed = disc_evaluator(dlr, "parallelepiped", removed_at)
+        try:
+            assert (removed in touched.faces) == (expected is None)
+            y = approach_and_close(disc, m, *args)
+            if expected is None:
+                assert y is None
+            else:
+                np.testing.assert_allclose(disc.decode(y)[0].points, touched.points, atol=1e-9)
+        finally:
+            disc.close()
