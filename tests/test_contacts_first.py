@@ -163,7 +163,8 @@ def test_the_hand_free_search_gets_its_settings(box, monkeypatch):
                                                                    "patches": 45.0})
     assert seen == {"sets": 3, "evaluations": 77, "climbs": 5, "sigma": 0.02, "patches": 45.0,
                     "samples": SEED_DEFAULTS["hand_free_samples"],
-                    "climb_evaluations": SEED_DEFAULTS["hand_free_climb_evaluations"]}
+                    "climb_evaluations": SEED_DEFAULTS["hand_free_climb_evaluations"],
+                    "polished": SEED_DEFAULTS["hand_free_polished"]}
 
 
 class _ScriptedFitter:
