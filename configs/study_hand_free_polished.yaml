@@ -5,7 +5,8 @@
 #   pinograsp study configs/study_hand_free_polished.yaml --out runs/study_hand_free_polished
 #   python tools/compare_studies.py runs/study_hand_free_polished/runs.csv \
 #       docs/study_hand_free_wide_runs.csv --method-a cmaes --method-b cmaes   (the duck;
-#   the box: docs/study_mirrors_runs.csv)
+#   the box: docs/study_mirrors_runs.csv); the box's seeds 120-139 with
+#   --set objects=[parallelepiped] --set 'seeds=[120, 121, ..., 139]'
 # Results: docs/best_known.md ("Session 20").
 name: study_hand_free_polished
 base:
@@ -19,7 +20,7 @@ base:
   output: {figures: false}
   threads: 1
 methods: [cmaes]
-objects: [duck]
+objects: [parallelepiped, duck]
 hands: [dlr_hit2]
 seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109,
         110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
