@@ -9,10 +9,12 @@ opposite faces, where the best grasp known (epsilon 0.305) has them (``docs/best
 
 :func:`best_contact_sets`: ``samples`` contact sets drawn uniformly by area on the surface; the
 ``climbs`` with the largest epsilon each climbed briefly by CMA-ES (``cma``) in the chart's box,
-and the ``sets`` best of those climbed again for ``evaluations`` hand-free evaluations from a small
+and the ``sets`` best of those (or the ``polished`` best, of which the ``sets`` best are kept)
+climbed again for ``evaluations`` hand-free evaluations from a small
 step (epsilon's maxima are sharp: from session 13's best-known box grasp's contacts, a climb
 with a step of 0.02 of the box finds nothing within 0.08 of their epsilon); the results sorted by
-epsilon. On the paper's objects, with the run's defaults (``pinograsp.seed.SEED_DEFAULTS``), the
+epsilon. ``configs/default.yaml`` polishes 16 of 64 brief climbs (since session 20: duck 0.22-0.23
+where 4 of 16 reached 0.21, seeds 100-102, ``docs/best_known.md``). On the paper's objects, with the run's defaults (``pinograsp.seed.SEED_DEFAULTS``), the
 best set reaches epsilon 0.29-0.30 (box) and 0.20-0.21 (duck) where session 13's single climbs of
 the 4 best samples reached 0.27-0.28 and 0.19-0.20 (seeds 0-3, ``tools/hand_free_search.py``). Epsilon is the run's: its
 contact model, its torque scale, its solver and force-closure rule
