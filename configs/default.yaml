@@ -36,10 +36,11 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # (p = 0.007), worst run 0.2743 -> 0.2913, within 10 % of the best known 30 -> 37, all 40 holding
 # (docs/best_known.md "Session 19"); four times the hand-free search, more of it polished (1,600
 # samples, 64 brief climbs, the 16 best polished and the 4 best of those fitted:
-# hand_free_polished; a brief climb's epsilon ranks poorly what its polish reaches): over 20
-# validated box seeds median 0.3176 -> 0.3298, 18 of 20 better (p 0.0005), within 5 % of the best
-# known 9 -> 17 of 20; duck median 0.2252 -> 0.2265 (13 better, p 0.14); a run takes about twice
-# as long (docs/best_known.md "Session 20")
+# hand_free_polished; a brief climb's epsilon ranks poorly what its polish reaches): over 40
+# validated seeds box median 0.3166 -> 0.3322, 35 of 40 better (p 1.5e-6), within 5 % of the best
+# known 16 -> 33 of 40 (seeds 100-119: 9 -> 17), 36 of 40 holding (40 before); duck 0.2246 ->
+# 0.2265, 27 of 40 better (p 0.04); a run takes about twice as long (docs/best_known.md
+# "Session 20")
 seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
              fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000,
              fit_mirrors: true, hand_free_samples: 1600, hand_free_climbs: 64,
