@@ -31,6 +31,17 @@ def allegro_left():
     return pg.load_hand("allegro_left")
 
 
+# the session-16 palm fits (no brief fits, no fingertip samples) for default-configuration runs
+# whose test is about the search, not the start: each keeps the start it was written with
+SESSION16_FITS = ["seed_grasp.fit_prefits=null", "seed_grasp.fit_tips=false"]
+# a small seed stage (a small hand-free search, the session-14 default's 4 assignments with fits
+# of 500, the session-16 palm fits) for default-configuration runs whose test is not about the
+# contacts-first start (it is most of a short run's time): ``--set`` assignments
+QUICK_SEED_STAGE = ["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
+                    "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
+                    "seed_grasp.fit_evaluations=500", *SESSION16_FITS]
+
+
 def contact_set_through(evaluator, points: np.ndarray):
     """The hand-free contact set (:class:`pinograsp.hand_free.ContactSet`) at the surface points
     nearest ``points`` (F, 3) [m], scored by the evaluator's hand-free epsilon."""

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import QUICK_SEED_STAGE
 
 from pinograsp.config import load_run_config
 from pinograsp.evaluation_pool import EvaluationHelper, helpers_for, split_batch
@@ -47,10 +48,7 @@ def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluation
     key with 1 and 2 workers, and the helper really scored part of the batches."""
     records = {}
     for workers in (1, 2):
-        quick = (["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
-                  "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
-                  "seed_grasp.fit_evaluations=500", "seed_grasp.fit_prefits=null",
-                  "seed_grasp.fit_tips=false"] if name == "default.yaml" else [])
+        quick = QUICK_SEED_STAGE if name == "default.yaml" else []
         config, base = _config(name, f"optimizer.max_evaluations={evaluations}",
                                f"workers={workers}", *quick)
         if workers == 2:

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import assert_close
+from conftest import QUICK_SEED_STAGE, SESSION16_FITS, assert_close
 
 import pinograsp as pg
 from pinograsp.cli import main
@@ -20,16 +20,6 @@ from pinograsp.spatial import PalmPose
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 FAST_SET = "optimizer.max_evaluations=210"
-# a small hand-free search for runs of the default configuration whose test is not about the
-# contacts-first start (it is most of a short run's time)
-# a small seed stage for default-configuration tests not about it (the hand-free search, and
-# the session-14 default's 4 assignments with fits of 500)
-# the session-16 palm fits (no brief fits, no fingertip samples) for default-configuration runs
-# whose test is about the search, not the start: each keeps the start it was written with
-SESSION16_FITS = ["seed_grasp.fit_prefits=null", "seed_grasp.fit_tips=false"]
-QUICK_HAND_FREE = ["seed_grasp.hand_free_samples=100", "seed_grasp.hand_free_climbs=4",
-                   "seed_grasp.hand_free_evaluations=300", "seed_grasp.assignments=4",
-                   "seed_grasp.fit_evaluations=500", *SESSION16_FITS]
 FAST = ["--set", FAST_SET]
 # seeds whose seed-grasp search is short (the search is random trial and error)
 QUICK_SEED = {"paper_parallelepiped": 4, "paper_duck": 5}
@@ -154,7 +144,7 @@ def test_default_config_on_meshes_not_in_the_repository(tmp_path, shape):
         CONFIGS / "default.yaml",
         out,
         FAST_SET,
-        *QUICK_HAND_FREE,
+        *QUICK_SEED_STAGE,
         f"object.path={path}",
         "object.scale=0.001",
         "output.figures=false",
@@ -261,7 +251,7 @@ def test_hybrid_run_refines_within_the_budget(tmp_path, method, seed):
         "optimizer.refine_starts=1",
         f"seed={seed}",
         "output.figures=false",
-        *QUICK_HAND_FREE,
+        *QUICK_SEED_STAGE,
     )
     assert code == 0
     r = json.loads((out / "result.json").read_text())
@@ -305,7 +295,7 @@ def test_relative_mesh_path_from_the_current_directory(tmp_path, monkeypatch):
         CONFIGS / "default.yaml",
         "run",
         FAST_SET,
-        *QUICK_HAND_FREE,
+        *QUICK_SEED_STAGE,
         "object.path=ball_mm.stl",
         "object.scale=0.001",
         "output.figures=false",
@@ -323,7 +313,7 @@ def test_memetic_run_refines_the_leader_within_the_budget(tmp_path):
         "optimizer.max_evaluations=420",
         "optimizer.refine_interval=100",
         "seed=4",
-        *QUICK_HAND_FREE,
+        *QUICK_SEED_STAGE,
         "output.figures=false",
     )
     assert code == 0
@@ -394,7 +384,7 @@ def test_ctrl_c_inside_ipopt_is_not_swallowed(tmp_path, monkeypatch):
     out = tmp_path / "hybrid"
     code = run_set(CONFIGS / "default.yaml", out, "optimizer.method=hybrid",
                    "optimizer.max_evaluations=300", "seed=4", "output.figures=false",
-                   *QUICK_HAND_FREE)
+                   *QUICK_SEED_STAGE)
     assert code == 130
     r = json.loads((out / "result.json").read_text())
     assert r["status"] == "interrupted" and r["final"]["feasible"]
@@ -521,7 +511,7 @@ def test_one_and_two_threads_give_the_same_result(tmp_path, monkeypatch):
     for threads in (1, 2):
         out = tmp_path / f"t{threads}"
         assert run_set(
-            CONFIGS / "default.yaml", out, FAST_SET, f"threads={threads}", *QUICK_HAND_FREE,
+            CONFIGS / "default.yaml", out, FAST_SET, f"threads={threads}", *QUICK_SEED_STAGE,
             "output.figures=false", "validation.enabled=false",
         ) == 0
         records.append(json.loads((out / "result.json").read_text()))
@@ -549,7 +539,7 @@ def test_the_paper_objective_is_explained_under_its_numbers(tmp_path, capsys):
         f"1000 eps_Linf(L = 1 m) - 1/n_c (each normal force <= 1): {shown[0]:.4g} -> "
         f"{shown[1]:.4g} (the paper: 11.08 -> 26.38)" in out
     )
-    quick = [arg for setting in QUICK_HAND_FREE for arg in ("--set", setting)]  # not about the start
+    quick = [arg for setting in QUICK_SEED_STAGE for arg in ("--set", setting)]  # not about the start
     assert run_cli(CONFIGS / "default.yaml", tmp_path / "d", "--set", "output.figures=false",
                    "--set", "validation.enabled=false", *quick) == 0
     out = capsys.readouterr().out
@@ -575,7 +565,7 @@ def _twice(tmp_path, *assignments: str) -> list[dict]:
     for k in range(2):
         out = tmp_path / f"r{k}"
         code = run_set(
-            CONFIGS / "default.yaml", out, *assignments, *QUICK_HAND_FREE,
+            CONFIGS / "default.yaml", out, *assignments, *QUICK_SEED_STAGE,
             "output.figures=false", "validation.enabled=false",
         )
         assert code == 0

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import QUICK_SEED_STAGE
 
 import pinograsp as pg
 from pinograsp.cli import main
@@ -17,12 +18,9 @@ from pinograsp.errors import ConfigError
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 # a short run of the default configuration: few evaluations and a small seed stage (a small
 # hand-free search, the session-16 palm fits); these tests are about the validation
-QUICK = ["--set", "seed=2", "--set", "optimizer.max_evaluations=100", "--set",
-         "output.figures=false", "--set", "validation.candidates=2",
-         "--set", "seed_grasp.assignments=4", "--set", "seed_grasp.fit_evaluations=500",
-         "--set", "seed_grasp.fit_prefits=null", "--set", "seed_grasp.fit_tips=false",
-         "--set", "seed_grasp.hand_free_samples=100", "--set", "seed_grasp.hand_free_climbs=4",
-         "--set", "seed_grasp.hand_free_evaluations=300"]
+QUICK = [arg for assignment in ("seed=2", "optimizer.max_evaluations=100", "output.figures=false",
+                                 "validation.candidates=2", *QUICK_SEED_STAGE)
+         for arg in ("--set", assignment)]
 
 
 @pytest.fixture(scope="module")
