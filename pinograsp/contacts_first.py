@@ -47,7 +47,7 @@ from .errors import PinograspError
 from .evaluation import GraspEvaluator
 from .hand_free import ContactSet, best_contact_sets
 from .mirrors import climbed_mirror_image, mirror_images
-from .palm_fit import PalmFitter
+from .palm_fit import FitJob, PalmFitter, fit_draws, palm_fitter
 from .seed import FIT_SETTINGS, HAND_FREE_SETTINGS, SEED_DEFAULTS
 from .spatial import PalmPose
 
@@ -123,7 +123,7 @@ def contacts_first_candidates(
             f"is {hand.ik_kind}: use seed_grasp.method approach (--set seed_grasp.method=approach)"
         )
     fitting = _with_defaults("fit", FIT_SETTINGS, fit)
-    fitter = PalmFitter(evaluator, max_palm_offset, tips=bool(fitting["tips"]))
+    fitter = palm_fitter(evaluator, max_palm_offset, tips=bool(fitting["tips"]))
     out = []
     search = _with_defaults("hand_free", HAND_FREE_SETTINGS, hand_free)
     for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
@@ -197,17 +197,32 @@ def _fitted(evaluator, fitter, contact_sets, rng, assignments, screen_rotations,
     pair_targets = [targets[p // A][perms[p % A]] for p in range(len(screened))]
     order = np.argsort(screened, kind="stable")
     if prefits is not None and prefits > assignments:
-        brief = {int(p): fitter.fit(pair_targets[p], rng, 1, prefit_evaluations, links=True,
-                                    start=starts[p]) for p in order[:prefits]}
+        briefly = [int(p) for p in order[:prefits]]
+        brief = dict(zip(briefly, _fits(evaluator, fitter, rng, [pair_targets[p] for p in briefly],
+                                        [starts[p] for p in briefly], 1, prefit_evaluations),
+                         strict=True))
         order = np.array(sorted(brief, key=lambda p: brief[p].cost))  # stable: screen order
         for p in order[:assignments]:
             starts[p] = brief[p].coordinates
     out = []
-    for p in order[:assignments]:
+    chosen = [int(p) for p in order[:assignments]]
+    fits = _fits(evaluator, fitter, rng, [pair_targets[p] for p in chosen],
+                 [starts[p] for p in chosen], 2, fit_evaluations)
+    for p, fit in zip(chosen, fits, strict=True):
         contact_set, perm = contact_sets[p // A], [int(i) for i in perms[p % A]]
-        fit = fitter.fit(pair_targets[p], rng, 2, fit_evaluations, links=True, start=starts[p])
         palm = PalmPose.from_rotvec(fit.position, fit.rotvec)
         x = np.clip(evaluator.encode(contact_set.coords[perm], palm), evaluator.lower,
                     evaluator.upper)
         out.append(ContactsFirstCandidate(x, contact_set.epsilon, fit.cost, tuple(perm)))
     return out
+
+
+def _fits(evaluator, fitter: PalmFitter, rng, targets: list, starts: list, climbs: int,
+          evaluations: int) -> list:
+    """:meth:`PalmFitter.fit` (``climbs`` climbs with the links, from each start) of each of
+    ``targets``, their random draws made here in order and the fits shared with the run's
+    helper processes (:meth:`~pinograsp.evaluation.GraspEvaluator.share`): the same fits as one
+    after the other."""
+    jobs = [FitJob(fitter.max_offset, fitter.tips, t, fit_draws(rng, climbs, True), evaluations,
+                   True, s) for t, s in zip(targets, starts, strict=True)]
+    return evaluator.share("palm_fit", jobs)

@@ -479,6 +479,7 @@ class GraspEvaluator:
 
             self._signature = evaluator_signature(self)
         self.helper_candidates = 0
+        self.helper_jobs = 0
         self.helper_failures: list[str] = []
 
     def detach_helpers(self) -> list:
@@ -526,6 +527,59 @@ class GraspEvaluator:
             raise
         self._note_failed_helpers()
         return _merge(len(X), scored, details)
+
+    def sharing_processes(self) -> int:
+        """The processes that would share work now: this one and the helpers ready (never
+        blocks); split work into this many jobs for :meth:`share`."""
+        return 1 + sum(h.ready(self._signature) for h in self._helpers)
+
+    def share(self, task: str, jobs: list) -> list:
+        """A shared task's results for every job, in order
+        (:data:`~pinograsp.evaluation_pool.SHARED_TASKS`): with helpers ready, the jobs are
+        split into contiguous chunks, the first run here (epsilon in one thread) while the
+        helpers run the others; a helper that fails has its chunk run here. Each job's result
+        depends on the job alone, so the results are those of one process, bit for bit."""
+        from .evaluation_pool import HelperFailed, run_task
+
+        helpers = [h for h in self._helpers if h.ready(self._signature)]
+        if not helpers or len(jobs) < 2:
+            self._note_failed_helpers()
+            return run_task(self, task, jobs)
+        parts = [idx for idx in np.array_split(np.arange(len(jobs)), len(helpers) + 1)
+                 if len(idx)]
+        mine, sent, results = [parts[0]], [], {}
+        try:
+            # fewer jobs than processes: fewer parts than helpers
+            for helper, idx in zip(helpers, parts[1:], strict=False):
+                try:
+                    helper.submit_task(task, [jobs[i] for i in idx])
+                    sent.append((helper, idx))
+                except HelperFailed:
+                    mine.append(idx)
+            threads, self.threads = self.threads, 1  # the other core is the helper's
+            try:
+                for idx in mine:
+                    results.update(
+                        zip(idx, run_task(self, task, [jobs[i] for i in idx]), strict=True)
+                    )
+            finally:
+                self.threads = threads
+            for helper, idx in sent:
+                try:
+                    out = helper.collect_task()
+                except HelperFailed:  # run here instead: the same answer
+                    out = run_task(self, task, [jobs[i] for i in idx])
+                else:
+                    self.helper_jobs += len(idx)
+                results.update(zip(idx, out, strict=True))
+        except BaseException:
+            for helper, _ in sent:  # an answer may still be on its way: not reusable
+                if helper._pending:
+                    helper.close()
+                    self._helpers.remove(helper)
+            raise
+        self._note_failed_helpers()
+        return [results[i] for i in range(len(jobs))]
 
     def _note_failed_helpers(self) -> None:
         for helper in [h for h in self._helpers if not h.alive]:

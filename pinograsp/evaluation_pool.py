@@ -42,6 +42,26 @@ import numpy as np
 #: other process (0.3-0.4 ms on the development machine) cost more than half the batch
 MIN_SPLIT = 24
 
+#: the seed stage's work a helper may do besides scoring batches: a task's name -> its function
+#: (``module:function``), called as ``function(evaluator, job)`` for each job of a chunk
+#: (:meth:`~pinograsp.evaluation.GraspEvaluator.share`); each job's result depends on the job
+#: alone (its random draws are part of it), so the results are the same in any process
+SHARED_TASKS = {
+    "hand_free_climbs": "pinograsp.hand_free:climbs_of_job",
+    "palm_fit": "pinograsp.palm_fit:fit_of_job",
+}
+
+
+def run_task(evaluator, task: str, chunk: list) -> list:
+    """The results of a chunk of a shared task's jobs (:data:`SHARED_TASKS`), run here."""
+    from importlib import import_module
+
+    if task not in SHARED_TASKS:
+        raise ValueError(f"unknown shared task {task!r}; known: {sorted(SHARED_TASKS)}")
+    module, name = SHARED_TASKS[task].split(":")
+    function = getattr(import_module(module), name)
+    return [function(evaluator, job) for job in chunk]
+
 
 def write_message(fd: int, message: tuple) -> None:
     """One pickled message, length first, on a file descriptor."""
@@ -204,6 +224,17 @@ class EvaluationHelper:
         self._pending = False
         _, out, timings = self._receive()
         return out, timings
+
+    def submit_task(self, task: str, chunk: list) -> None:
+        """Send a chunk of a shared task's jobs (:data:`SHARED_TASKS`); :meth:`collect_task`
+        returns their results."""
+        self._send(("task", task, chunk))
+        self._pending = True
+
+    def collect_task(self) -> list:
+        """The results of the last :meth:`submit_task`'s jobs, in order."""
+        self._pending = False
+        return self._receive()[1]
 
     def _fail(self, reason: str) -> None:
         if self._error is None:

@@ -4,7 +4,9 @@ It reads length-prefixed pickled messages on its standard input and answers on a
 standard output (the real one points at /dev/null, so that a library's print cannot reach the
 protocol): ``("setup", config dump, base dir)`` builds the run's evaluator from its configuration
 and answers ``("ready", signature)``; ``("evaluate", X, details, stop_early)`` scores a share of a
-batch in one thread and answers ``("result", results, timings)``; any failure answers
+batch in one thread and answers ``("result", results, timings)``; ``("task", name, jobs)`` runs a chunk of
+the seed stage's shared work (:data:`~pinograsp.evaluation_pool.SHARED_TASKS`) and answers
+``("task_result", results)``; any failure answers
 ``("error", text)`` and the run's process decides. It ignores Ctrl-C (the run's process ends it)
 and ends at end of input. It sits above the runs' setup, so the evaluator's own module need not
 import the configuration.
@@ -17,7 +19,7 @@ import sys
 from pathlib import Path
 
 from .config import validate_run_config
-from .evaluation_pool import evaluator_signature, read_message, write_message
+from .evaluation_pool import evaluator_signature, read_message, run_task, write_message
 from .setup import build_setup
 
 
@@ -55,6 +57,10 @@ def _worker_main() -> None:  # pragma: no cover - runs in the helper process (te
                     k: v - before.get(k, 0) for k, v in evaluator.timings.items()
                 }
                 send(("result", out, timings))
+            elif message[0] == "task":
+                if evaluator is None:
+                    raise RuntimeError("task before setup")
+                send(("task_result", run_task(evaluator, message[1], message[2])))
             else:
                 raise RuntimeError(f"unknown message {message[0]!r}")
         except Exception as exc:  # noqa: BLE001 - the run's process decides what to do

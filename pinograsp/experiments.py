@@ -383,6 +383,7 @@ def _workers(ev) -> dict:
     return {
         "processes": 1 + ev.helper_processes,
         "helper_candidates": int(ev.helper_candidates),
+        "helper_jobs": int(ev.helper_jobs),
         "helper_failures": list(ev.helper_failures),
     }
 

@@ -139,29 +139,63 @@ def climb_contact_sets(
     sets costs about a quarter of ten batches of 16 (``docs/performance.md``, session 14).
     ``patches`` [deg]: each climb keeps its contacts on the smooth patches its start's are on
     (:class:`~pinograsp.surface_patches.PatchKeeper`; ``cma`` is told the asked points, scored
-    where the keeper put them, and the best coordinates are the kept ones)."""
+    where the keeper put them, and the best coordinates are the kept ones). With the run's
+    helper processes (:meth:`~pinograsp.evaluation.GraspEvaluator.share`) the climbs are split
+    between the processes, each part in lockstep: a climb's result depends on its start and seed
+    alone, so the results are the same."""
+    starts = np.asarray(starts, float)
+    start_epsilons = np.asarray(start_epsilons, float)
+    seeds = np.array([int(rng.integers(1, 2**31 - 1)) for _ in range(len(starts))], dtype=np.int64)
+    parts = [idx for idx in np.array_split(np.arange(len(starts)), evaluator.sharing_processes())
+             if len(idx)]
+    jobs = [ClimbJob(starts[idx], start_epsilons[idx], seeds[idx], evaluations, popsize, sigma,
+                     patches) for idx in parts]
+    results = evaluator.share("hand_free_climbs", jobs) if jobs else []
+    if not results:
+        return starts.copy(), start_epsilons.copy()
+    return (np.concatenate([c for c, _ in results]), np.concatenate([e for _, e in results]))
+
+
+@dataclass(frozen=True)
+class ClimbJob:
+    """Hand-free climbs that step in lockstep (:func:`climbs_of_job`), one ``cma`` seed each:
+    starts (k, F·dim), their epsilons (k,), seeds (k,); the rest as
+    :func:`climb_contact_sets`."""
+
+    starts: np.ndarray
+    start_epsilons: np.ndarray
+    seeds: np.ndarray
+    evaluations: int
+    popsize: int
+    sigma: float
+    patches: float | None
+
+
+def climbs_of_job(evaluator: GraspEvaluator, job: ClimbJob) -> tuple[np.ndarray, np.ndarray]:
+    """The climbs of ``job`` (:func:`climb_contact_sets`): the best coordinates (k, F·dim) and
+    epsilons (k,) each saw."""
     import cma
 
     F, dim = evaluator.n_fingers, evaluator.dim
     lower, upper = evaluator.lower[: F * dim], evaluator.upper[: F * dim]
-    best_c = np.array(starts, float)
-    best_e = np.array(start_epsilons, float)
+    best_c = np.array(job.starts, float)
+    best_e = np.array(job.start_epsilons, float)
     searches, streams, keepers = [], [], []
-    if patches is not None:
+    if job.patches is not None:
         from .surface_patches import PatchKeeper, smooth_patches
 
-        labels = smooth_patches(evaluator.object, patches)
-        keepers = [PatchKeeper(evaluator, start, patches, labels) for start in best_c]
+        labels = smooth_patches(evaluator.object, job.patches)
+        keepers = [PatchKeeper(evaluator, start, job.patches, labels) for start in best_c]
     outside = np.random.get_state()  # noqa: NPY002 (cma's generator, restored below)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cma's notes on flat fitness and restarts
-        for start in best_c:
+        for start, seed in zip(best_c, job.seeds, strict=True):
             options = {
-                "bounds": [lower, upper], "popsize": popsize, "verbose": -9,
-                "maxfevals": evaluations, "seed": int(rng.integers(1, 2**31 - 1)),
+                "bounds": [lower, upper], "popsize": job.popsize, "verbose": -9,
+                "maxfevals": job.evaluations, "seed": int(seed),
             }
             searches.append(
-                cma.CMAEvolutionStrategy(start, sigma * float(np.mean(upper - lower)), options)
+                cma.CMAEvolutionStrategy(start, job.sigma * float(np.mean(upper - lower)), options)
             )
             # cma samples from numpy's global generator: each climb keeps its own state
             streams.append(np.random.get_state())  # noqa: NPY002

@@ -252,7 +252,7 @@ class PalmFitter:
         self.evaluator, self.hand, self.object = evaluator, evaluator.hand, evaluator.object
         mid_tips, _ = self.hand.tip_jacobians(self.hand.neutral()[None])
         self.mid_tip_centroid = mid_tips[0].mean(axis=0)
-        self.max_offset = max_offset
+        self.max_offset, self.tips = max_offset, bool(tips)
         self.links = LinkSamples(self.hand, tips=tips)
         lo = self.hand.model.lowerPositionLimit
         hi = self.hand.model.upperPositionLimit
@@ -327,17 +327,31 @@ class PalmFitter:
         """The best palm pose for ``targets`` (F, 3) of ``starts`` CMA-ES climbs of
         ``evaluations`` cost evaluations each: the first from ``start`` (6,) (grasp-centred pose
         coordinates, :meth:`poses`) if given, the others from random rotations at offset 0."""
+        return self.fit_drawn(targets, fit_draws(rng, starts, start is not None), evaluations,
+                              links, popsize, start)
+
+    def fit_drawn(
+        self,
+        targets: np.ndarray,
+        draws: list[tuple[np.ndarray | None, int]],
+        evaluations: int = 1000,
+        links: bool = True,
+        popsize: int = 24,
+        start: np.ndarray | None = None,
+    ) -> PalmFit:
+        """:meth:`fit` with its random draws made (:func:`fit_draws`): one (rotation vector or
+        None, ``cma`` seed) a climb."""
         import cma
 
         best: tuple[float, np.ndarray, np.ndarray] | None = None
-        for k in range(starts):
-            if k == 0 and start is not None:
+        for rotvec, seed in draws:
+            if rotvec is None:
                 y0 = np.asarray(start, dtype=float)
             else:
-                y0 = np.concatenate([np.zeros(3), Rotation.random(random_state=rng).as_rotvec()])
+                y0 = np.concatenate([np.zeros(3), rotvec])
             options = {
                 "popsize": popsize, "verbose": -9, "maxfevals": evaluations,
-                "seed": int(rng.integers(1, 2**31 - 1)), "CMA_stds": [0.05] * 3 + [1.0] * 3,
+                "seed": int(seed), "CMA_stds": [0.05] * 3 + [1.0] * 3,
             }
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
@@ -355,3 +369,44 @@ class PalmFitter:
             y[:3] = np.clip(y[:3], -self.max_offset, self.max_offset)
         t, R = self.poses(targets, y[None])
         return PalmFit(cost, t[0], Rotation.from_matrix(R[0]).as_rotvec(), residual, y)
+
+
+def fit_draws(rng: np.random.Generator, starts: int, given_start: bool) -> list:
+    """The random draws of a fit of ``starts`` climbs (:meth:`PalmFitter.fit`), in its order:
+    for each climb a random rotation vector (3,) (None for the first with a ``given_start``)
+    and a ``cma`` seed."""
+    draws = []
+    for k in range(starts):
+        rotvec = None if k == 0 and given_start else Rotation.random(random_state=rng).as_rotvec()
+        draws.append((rotvec, int(rng.integers(1, 2**31 - 1))))
+    return draws
+
+
+@dataclass(frozen=True)
+class FitJob:
+    """One palm fit to run in any of the run's processes (:func:`fit_of_job`): the fitter's
+    settings (``max_offset``, ``tips``) and :meth:`PalmFitter.fit_drawn`'s arguments."""
+
+    max_offset: float | None
+    tips: bool
+    targets: np.ndarray
+    draws: list
+    evaluations: int
+    links: bool = True
+    start: np.ndarray | None = None
+
+
+def palm_fitter(evaluator, max_offset: float | None = None, tips: bool = False) -> PalmFitter:
+    """The evaluator's :class:`PalmFitter` of these settings, made once a process (its distance
+    grid costs about a second)."""
+    fitters = evaluator.__dict__.setdefault("_palm_fitters", {})
+    key = (max_offset, bool(tips))
+    if key not in fitters:
+        fitters[key] = PalmFitter(evaluator, max_offset, tips)
+    return fitters[key]
+
+
+def fit_of_job(evaluator, job: FitJob) -> PalmFit:
+    """The fit of ``job``, by the evaluator's fitter of its settings (:func:`palm_fitter`)."""
+    fitter = palm_fitter(evaluator, job.max_offset, job.tips)
+    return fitter.fit_drawn(job.targets, job.draws, job.evaluations, job.links, start=job.start)

@@ -58,6 +58,8 @@ def test_two_workers_give_the_same_result_json_as_one(tmp_path, name, evaluation
     assert split["processes"] == 2 and split["helper_candidates"] > 0, split
     assert not split["helper_failures"]
     assert records[1]["timings"]["workers"]["helper_candidates"] == 0
+    if name == "default.yaml":  # the seed stage's climbs and fits were shared too
+        assert split["helper_jobs"] > 0 and records[1]["timings"]["workers"]["helper_jobs"] == 0
     assert _without_execution(records[1]) == _without_execution(records[2])
 
 
@@ -189,7 +191,8 @@ def test_an_interrupt_mid_batch_ends_the_helper_without_calling_it_a_failure(
     assert not helper.alive
     after = ev.evaluate_batch(X)
     assert len(after.quality) == len(X)
-    assert _workers(ev) == {"processes": 2, "helper_candidates": 0, "helper_failures": []}
+    assert _workers(ev) == {"processes": 2, "helper_candidates": 0, "helper_jobs": 0,
+                            "helper_failures": []}
     ev.detach_helpers()
 
 
@@ -201,3 +204,104 @@ def test_a_helper_in_use_is_not_handed_to_another_evaluator():
     assert first and second and first[0] is not second[0]
     for helper in first + second:
         helper.in_use = False
+
+
+def _seed_stage_work(ev):
+    """Hand-free climbs (on patches, as the default's last climbs) and palm fits: what the seed
+    stage shares with a helper (pinograsp.evaluation_pool.SHARED_TASKS)."""
+    from pinograsp.contacts_first import _fits
+    from pinograsp.hand_free import climb_contact_sets, hand_free_epsilons
+    from pinograsp.palm_fit import palm_fitter
+    from pinograsp.seed import surface_samples
+
+    F = ev.n_fingers
+    starts = surface_samples(ev, np.random.default_rng(5), 40 * F).reshape(-1, F * ev.dim)
+    eps = hand_free_epsilons(ev, starts)
+    best = np.argsort(-eps)[:5]
+    coords, climbed = climb_contact_sets(ev, starts[best], eps[best], np.random.default_rng(6),
+                                         160, 8, 0.03, patches=60.0)
+    s = ev.chart.map(coords[:3].reshape(-1, ev.dim))
+    targets = (s.points + ev.hand.fingertip_radius * s.normals).reshape(3, F, 3)
+    fitter = palm_fitter(ev, 0.03, tips=True)
+    fits = _fits(ev, fitter, np.random.default_rng(7), list(targets),
+                 [np.array([0, 0, 0, 0.3, -0.2, 0.1])] * 3, 2, 120)
+    return coords, climbed, fits
+
+
+def _assert_same_work(a, b) -> None:
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    for fa, fb in zip(a[2], b[2], strict=True):
+        assert fa.cost == fb.cost
+        np.testing.assert_array_equal(fa.coordinates, fb.coordinates)
+        np.testing.assert_array_equal(fa.position, fb.position)
+
+
+def test_the_seed_stage_shared_with_a_helper_equals_one_process(default_setup):
+    """Climbs split in two lockstep parts and fits split between the processes: the same
+    numbers as one process, each part where the split puts it."""
+    config, base, ev = default_setup
+    ev.attach_helpers([])
+    one = _seed_stage_work(ev)
+    assert ev.helper_jobs == 0
+    ev.attach_helpers(_ready_helpers(config, base))
+    assert ev.sharing_processes() == 2
+    two = _seed_stage_work(ev)
+    assert ev.helper_jobs == 1 + 1  # the second climb part; the third fit
+    assert not ev.helper_failures
+    _assert_same_work(one, two)
+    ev.detach_helpers()
+
+
+def test_a_helper_that_dies_mid_task_loses_nothing(default_setup):
+    """Killed as soon as it is sent its share: that share is run here, with the same numbers,
+    and the failure is recorded."""
+    config, base, ev = default_setup
+    ev.attach_helpers([])
+    one = _seed_stage_work(ev)
+    helper = EvaluationHelper()
+    helper.configure(config.model_dump(), str(base))
+    assert helper.wait_ready(60)
+    ev.attach_helpers([helper])
+    submit = helper.submit_task
+
+    def submit_then_die(task, chunk):
+        submit(task, chunk)
+        os.kill(helper._proc.pid, signal.SIGKILL)
+        helper._proc.wait()
+
+    helper.submit_task = submit_then_die
+    two = _seed_stage_work(ev)
+    assert ev.helper_jobs == 0 and len(ev.helper_failures) == 1
+    _assert_same_work(one, two)
+    ev.detach_helpers()
+
+
+def test_an_unknown_shared_task_is_refused(default_setup):
+    from pinograsp.evaluation_pool import run_task
+
+    with pytest.raises(ValueError, match="unknown shared task 'climb'.*hand_free_climbs"):
+        run_task(default_setup[2], "climb", [])
+
+
+def test_an_interrupt_mid_task_ends_the_helper_without_calling_it_a_failure(
+    default_setup, monkeypatch
+):
+    """Ctrl-C while the helper runs its share of a task: it is ended and dropped, not recorded
+    as a failure, and the interrupt goes on."""
+    import pinograsp.evaluation_pool as pool
+
+    config, base, ev = default_setup
+    helper = EvaluationHelper()
+    helper.configure(config.model_dump(), str(base))
+    assert helper.wait_ready(60)
+    ev.attach_helpers([helper])
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pool, "run_task", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        _seed_stage_work(ev)
+    assert not helper.alive and ev.helper_failures == [] and ev.sharing_processes() == 1
+    ev.detach_helpers()
