@@ -220,11 +220,11 @@ def _seed_stage_work(ev):
     best = np.argsort(-eps)[:5]
     coords, climbed = climb_contact_sets(ev, starts[best], eps[best], np.random.default_rng(6),
                                          160, 8, 0.03, patches=60.0)
-    s = ev.chart.map(coords[:3].reshape(-1, ev.dim))
-    targets = (s.points + ev.hand.fingertip_radius * s.normals).reshape(3, F, 3)
+    s = ev.chart.map(coords.reshape(-1, ev.dim))
+    targets = (s.points + ev.hand.fingertip_radius * s.normals).reshape(5, F, 3)
     fitter = palm_fitter(ev, 0.03, tips=True)
     fits = _fits(ev, fitter, np.random.default_rng(7), list(targets),
-                 [np.array([0, 0, 0, 0.3, -0.2, 0.1])] * 3, 2, 120)
+                 [np.array([0, 0, 0, 0.3, -0.2, 0.1])] * 5, 2, 120)
     return coords, climbed, fits
 
 
@@ -246,8 +246,10 @@ def test_the_seed_stage_shared_with_a_helper_equals_one_process(default_setup):
     assert ev.helper_jobs == 0
     ev.attach_helpers(_ready_helpers(config, base))
     assert ev.sharing_processes() == 2
+    threads = ev.threads
     two = _seed_stage_work(ev)
-    assert ev.helper_jobs == 1 + 1  # the second climb part; the third fit
+    assert ev.threads == threads  # one thread here only while the helper had the other core
+    assert ev.helper_jobs == 1 + 2  # the second climb part; the fourth and fifth fits
     assert not ev.helper_failures
     _assert_same_work(one, two)
     ev.detach_helpers()
