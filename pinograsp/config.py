@@ -340,9 +340,14 @@ class SeedGraspConfig(ConfigSection):
         "set's epsilon (pinograsp.mirrors); 0: no climb"
     )
     near_feasible: float | None = Field(
-        SEED_DEFAULTS["near_feasible"], gt=0, description="contacts_first: [m] the start is "
+        SEED_DEFAULTS["near_feasible"], ge=0, description="contacts_first: [m] the start is "
         "the candidate of the largest hand-free epsilon among those feasible or infeasible by at "
         "most this in all (its set's best-scored); null: the best-scored candidate"
+    )
+    near_valid: bool = Field(
+        SEED_DEFAULTS["near_valid"], description="contacts_first with near_feasible: a "
+        "candidate that passes every geometric check (violation 0) and fails only the squeeze "
+        "or force closure counts as near too"
     )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
@@ -375,6 +380,11 @@ class SeedGraspConfig(ConfigSection):
             raise ValueError(
                 f"seed_grasp.start and start_grasp are read only by method given, not "
                 f"{self.method}"
+            )
+        if self.near_valid and self.near_feasible is None:
+            raise ValueError(
+                "seed_grasp.near_valid widens near_feasible's rule, which is off (null): set "
+                "seed_grasp.near_feasible too (0: feasible or passing every geometric check)"
             )
         return self
 

@@ -8,6 +8,11 @@ configuration and, for every batch of at least :data:`MIN_SPLIT` candidates, sco
 candidate while the run's own process scores the others. A candidate's evaluation does not
 depend on the other candidates of its batch (the numeric IK draws its restarts per target), so
 the results are the same as one process's, bit for bit (``tests/test_evaluation_pool.py``).
+The contacts-first seed stage's own work is shared too (:data:`SHARED_TASKS`,
+:meth:`~pinograsp.evaluation.GraspEvaluator.share`): its hand-free climbs in two lockstep parts
+and its palm fits, each with its random draws made beforehand in the run's process, in the order
+one process makes them, so that the seed grasp is the same as well (the README's box run's seed
+stage 80 s -> 70-74 s, ``docs/performance.md``, "Session 21").
 
 How it behaves:
 

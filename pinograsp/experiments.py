@@ -265,6 +265,7 @@ def _run_stages(
                     },
                     fit={key: getattr(config.seed_grasp, f"fit_{key}") for key in FIT_SETTINGS},
                     near_feasible=config.seed_grasp.near_feasible,
+                    near_valid=config.seed_grasp.near_valid,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

@@ -76,6 +76,9 @@ SEED_DEFAULTS = {
     # [m] contacts_first: the start is the candidate of the largest hand-free epsilon among the
     # feasible ones and those infeasible by at most this (None: the best-scored candidate)
     "near_feasible": None,
+    # contacts_first with near_feasible: a candidate that passes every geometric check
+    # (violation 0) and fails only the squeeze or force closure counts as near too
+    "near_valid": False,
 }
 
 #: near_feasible: sets whose epsilons differ by less than this (relative) count as one set
@@ -207,6 +210,7 @@ def find_seed_grasp(
     hand_free: dict | None = None,
     fit: dict | None = None,
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
+    near_valid: bool = SEED_DEFAULTS["near_valid"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -245,6 +249,8 @@ def find_seed_grasp(
         near_feasible: [m] ``contacts_first``: choose the start by its set's hand-free epsilon
             among the candidates feasible or infeasible by at most this
             (:func:`contacts_first_seed_grasp`).
+        near_valid: ``contacts_first`` with ``near_feasible``: a candidate that passes every
+            geometric check and fails only the squeeze or force closure counts as near.
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -257,7 +263,7 @@ def find_seed_grasp(
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit, near_feasible,
+            hand_free, fit, near_feasible, near_valid=near_valid,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -371,6 +377,7 @@ def contacts_first_seed_grasp(
     hand_free: dict | None = None,
     fit: dict | None = None,
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
+    near_valid: bool = SEED_DEFAULTS["near_valid"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -396,7 +403,12 @@ def contacts_first_seed_grasp(
     weaker set no longer wins over a 0.02 mm shortfall of a stronger one: on the box the
     strongest sets put the contacts on the corners of the 50 x 100 mm faces, where the best
     grasps known are, and their candidates miss by 0.01-0.3 mm in 4 of 14 seeds
-    (``docs/best_known.md``, "Session 17").
+    (``docs/best_known.md``, "Session 17"). With ``near_valid`` a candidate that passes every
+    geometric check (violation 0) and fails only the squeeze or force closure counts as near
+    too (``near_feasible`` 0: those and the feasible ones): on the duck a set sharper than every
+    feasible candidate's, whose fingertips all fit, is repaired by the search (seed 104: its
+    start fails the squeeze alone, and the run ends at Q 0.2579 against 0.2296 from the
+    feasible start; ``docs/best_known.md``, "Session 21").
     """
     from .contacts_first import contacts_first_candidates
 
@@ -413,6 +425,8 @@ def contacts_first_seed_grasp(
     k = int(np.argmax(batch.quality))
     if near_feasible is not None:
         near = batch.feasible | ((batch.violation > 0) & (batch.violation <= near_feasible))
+        if near_valid:  # every geometric check passed; the squeeze or force closure failed
+            near |= batch.violation == 0
         if near.any():
             eps = np.array([c.epsilon for c in candidates])
             # the largest set's candidates, and its mirror image's (fit_mirrors: its epsilon

@@ -108,3 +108,12 @@ def test_set_source_replaces_the_other_source():
     assert data == {"object": {"path": "mug.stl"}, "hand": {"metadata": "my_hand.yaml"}}
     c = validate_run_config(data)
     assert c.object.path == "mug.stl" and c.hand.name is None
+
+
+def test_near_valid_needs_near_feasible():
+    with pytest.raises(ConfigError, match="near_valid widens near_feasible's rule, which is off"):
+        validate_run_config({"seed_grasp": {"near_valid": True}})
+    c = validate_run_config({"seed_grasp": {"near_valid": True, "near_feasible": 0.0}})
+    assert c.seed_grasp.near_valid and c.seed_grasp.near_feasible == 0.0
+    with pytest.raises(ConfigError, match="near_feasible: Input should be greater than or equal"):
+        validate_run_config({"seed_grasp": {"near_feasible": -1e-3}})

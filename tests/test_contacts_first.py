@@ -246,8 +246,8 @@ def test_the_fit_settings_reach_the_fits(box, monkeypatch):
 def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
     """near_feasible: among the feasible candidates and those infeasible by at most that much,
     the start is of the set with the largest hand-free epsilon (its best-scored); a candidate
-    farther off, or failing the squeeze alone (violation 0), does not count; without it the
-    best-scored candidate is the start."""
+    farther off, or failing the squeeze alone (violation 0), does not count (with near_valid it
+    does); without it the best-scored candidate is the start."""
     import pinograsp.contacts_first as cf
 
     approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
@@ -303,6 +303,16 @@ def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
     monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, **k: cands)
     seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=5e-4)
     assert np.array_equal(seed.x, X[feasible[0]])
+    # near_valid: it counts, with any near_feasible (0: it and the feasible ones); the search
+    # repairs it (an infeasible start carries the approach seed as its fallback)
+    for bound in (5e-4, 0.0):
+        seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600,
+                                         near_feasible=bound, near_valid=True)
+        assert np.array_equal(seed.x, X[flagged]) and seed.fallback is not None
+    cands.append(ContactsFirstCandidate(X[near[0]], 0.50, 0.0, (0, 1, 2, 3, 4)))
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
+                                     near_valid=True)  # 0.4 mm off is not near at 0
+    assert np.array_equal(seed.x, X[flagged])
 
 
 def test_a_pull_onto_a_disc_charts_removed_face_keeps_the_set_as_found(dlr, box):
