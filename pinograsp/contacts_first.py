@@ -221,8 +221,13 @@ def _fits(evaluator, fitter: PalmFitter, rng, targets: list, starts: list, climb
           evaluations: int) -> list:
     """:meth:`PalmFitter.fit` (``climbs`` climbs with the links, from each start) of each of
     ``targets``, their random draws made here in order and the fits shared with the run's
-    helper processes (:meth:`~pinograsp.evaluation.GraspEvaluator.share`): the same fits as one
-    after the other."""
+    helper processes (:meth:`~pinograsp.evaluation.GraspEvaluator.share`, which fit with the
+    evaluator's :func:`~pinograsp.palm_fit.palm_fitter` of the same settings): the same fits as
+    one after the other. Another kind of fitter (a test's) fits them here, one after the
+    other."""
+    if not isinstance(fitter, PalmFitter):
+        return [fitter.fit(t, rng, climbs, evaluations, links=True, start=s)
+                for t, s in zip(targets, starts, strict=True)]
     jobs = [FitJob(fitter.max_offset, fitter.tips, t, fit_draws(rng, climbs, True), evaluations,
                    True, s) for t, s in zip(targets, starts, strict=True)]
     return evaluator.share("palm_fit", jobs)

@@ -226,7 +226,7 @@ def test_the_fit_settings_reach_the_fits(box, monkeypatch):
     import pinograsp.contacts_first as cf
 
     seen = {}
-    real = cf.PalmFitter
+    real = cf.palm_fitter
 
     def spy_fitter(evaluator, max_offset, tips=False):
         seen["tips"] = tips
@@ -236,7 +236,7 @@ def test_the_fit_settings_reach_the_fits(box, monkeypatch):
         seen["prefits"], seen["prefit_evaluations"] = args[-2:]
         return []
 
-    monkeypatch.setattr(cf, "PalmFitter", spy_fitter)
+    monkeypatch.setattr(cf, "palm_fitter", spy_fitter)
     monkeypatch.setattr(cf, "_fitted", spy_fitted)
     cf.contacts_first_candidates(box, np.random.default_rng(0), fit={"prefits": 12, "tips": True},
                                  **SMALL)

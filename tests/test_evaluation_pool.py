@@ -225,6 +225,12 @@ def _seed_stage_work(ev):
     fitter = palm_fitter(ev, 0.03, tips=True)
     fits = _fits(ev, fitter, np.random.default_rng(7), list(targets),
                  [np.array([0, 0, 0, 0.3, -0.2, 0.1])] * 5, 2, 120)
+    rng = np.random.default_rng(7)  # the same fits one after the other, each drawing its own
+    alone = [fitter.fit(t, rng, 2, 120, start=np.array([0, 0, 0, 0.3, -0.2, 0.1]))
+             for t in targets]
+    for fa, fb in zip(fits, alone, strict=True):
+        assert fa.cost == fb.cost
+        np.testing.assert_array_equal(fa.coordinates, fb.coordinates)
     return coords, climbed, fits
 
 
