@@ -718,7 +718,7 @@ def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tm
 
     made = {}
 
-    def spy_seed(evaluator, rng, max_poses, *args):
+    def spy_seed(evaluator, rng, max_poses, *args, **kwargs):
         approach = seed_module.approach_seed_grasp(evaluator, rng, max_poses)
         others = np.stack([approach.x * 0.99, approach.x * 0.98])
         made["seed"] = seed_module.SeedResult(approach.x * 0.97, approach.result, 1, 1,
