@@ -5,7 +5,8 @@
 #   pinograsp study configs/study_near_valid.yaml --out runs/study_near_valid
 #   python tools/compare_studies.py runs/study_near_valid/runs.csv \
 #       docs/study_hand_free_polished_runs.csv --method-a cmaes --method-b cmaes
-# Results: docs/best_known.md ("Session 21").
+# Results: docs/best_known.md ("Session 21"); run on the duck only (--set 'objects=[duck]'):
+# not better there (p 0.87), the box was not run.
 name: study_near_valid
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
