@@ -33,6 +33,14 @@ def _ready_helpers(config, base, reserve: bool = True) -> list[EvaluationHelper]
     return helpers
 
 
+def _one_helper(config, base) -> EvaluationHelper:
+    """A helper of its own (not from the shared list), set up for the run and ready."""
+    helper = EvaluationHelper()
+    helper.configure(config.model_dump(), str(base))
+    assert helper.wait_ready(60), "the helper process did not start"
+    return helper
+
+
 def _without_execution(record: dict) -> dict:
     record = json.loads(json.dumps(record))
     for key in ("wall_time_s", "optimizer_wall_time_s", "timings"):
@@ -106,9 +114,7 @@ def test_a_helper_that_dies_loses_nothing(default_setup):
     X = _candidates(ev)
     ev.attach_helpers([])
     whole = ev.evaluate_batch(X)
-    helper = EvaluationHelper()
-    helper.configure(config.model_dump(), str(base))
-    assert helper.wait_ready(60)
+    helper = _one_helper(config, base)
     ev.attach_helpers([helper])
     os.kill(helper._proc.pid, signal.SIGKILL)
     helper._proc.wait()
@@ -175,9 +181,7 @@ def test_an_interrupt_mid_batch_ends_the_helper_without_calling_it_a_failure(
 
     config, base, ev = default_setup
     X = _candidates(ev)
-    helper = EvaluationHelper()
-    helper.configure(config.model_dump(), str(base))
-    assert helper.wait_ready(60)
+    helper = _one_helper(config, base)
     ev.attach_helpers([helper])
     original = GraspEvaluator._run_local
 
@@ -267,9 +271,7 @@ def test_a_helper_that_dies_mid_task_loses_nothing(default_setup):
     config, base, ev = default_setup
     ev.attach_helpers([])
     one = _seed_stage_work(ev)
-    helper = EvaluationHelper()
-    helper.configure(config.model_dump(), str(base))
-    assert helper.wait_ready(60)
+    helper = _one_helper(config, base)
     ev.attach_helpers([helper])
     submit = helper.submit_task
 
@@ -300,9 +302,7 @@ def test_an_interrupt_mid_task_ends_the_helper_without_calling_it_a_failure(
     import pinograsp.evaluation_pool as pool
 
     config, base, ev = default_setup
-    helper = EvaluationHelper()
-    helper.configure(config.model_dump(), str(base))
-    assert helper.wait_ready(60)
+    helper = _one_helper(config, base)
     ev.attach_helpers([helper])
 
     def interrupted(*args, **kwargs):
