@@ -493,32 +493,50 @@ class GraspEvaluator:
     def _run(self, X: np.ndarray, details: bool, stop_early: bool = False):
         if not self._helpers:
             return self._run_local(X, details, stop_early)
-        from .evaluation_pool import MIN_SPLIT, HelperFailed, split_batch
+        from .evaluation_pool import MIN_SPLIT, split_batch
 
         helpers = [h for h in self._helpers if h.ready(self._signature)]
         if len(X) < MIN_SPLIT or not helpers:
             self._note_failed_helpers()
             return self._run_local(X, details, stop_early)
-        parts = split_batch(len(X), len(helpers) + 1)
+
+        def collect(helper, idx):
+            out, timings = helper.collect()
+            self.helper_candidates += len(idx)
+            for key, value in timings.items():
+                self.timings[key] = self.timings.get(key, 0.0) + value
+            return out
+
+        scored = self._spread(
+            helpers, split_batch(len(X), len(helpers) + 1),
+            lambda helper, idx: helper.submit(X[idx], details, stop_early), collect,
+            lambda idx: self._run_local(X[idx], details, stop_early, threads=1),
+        )
+        return _merge(len(X), scored, details)
+
+    def _spread(self, helpers: list, parts: list, submit, collect, local) -> list:
+        """Work split into index parts (``parts[0]`` this process's, one more a helper):
+        ``submit(helper, idx)`` sends a part, ``local(idx)`` runs one here (the first, and any a
+        helper cannot take or fails on: the same answer), ``collect(helper, idx)`` returns a
+        helper's. (idx, result) for every part; on an interrupt a helper whose answer may still
+        come is ended and dropped (not a failure)."""
+        from .evaluation_pool import HelperFailed
+
         mine, sent = [parts[0]], []
         try:
-            for helper, idx in zip(helpers, parts[1:], strict=True):
+            for helper, idx in zip(helpers, parts[1:], strict=False):  # parts may be fewer
                 try:
-                    helper.submit(X[idx], details, stop_early)
+                    submit(helper, idx)
                     sent.append((helper, idx))
                 except HelperFailed:
-                    mine.append(idx)  # scored here
-            scored = [(idx, self._run_local(X[idx], details, stop_early, threads=1)) for idx in mine]
+                    mine.append(idx)  # run here
+            done = [(idx, local(idx)) for idx in mine]
             for helper, idx in sent:
                 try:
-                    out, timings = helper.collect()
-                except HelperFailed:  # scored here instead: the same answer
-                    out = self._run_local(X[idx], details, stop_early, threads=1)
-                else:
-                    self.helper_candidates += len(idx)
-                    for key, value in timings.items():
-                        self.timings[key] = self.timings.get(key, 0.0) + value
-                scored.append((idx, out))
+                    out = collect(helper, idx)
+                except HelperFailed:  # run here instead: the same answer
+                    out = local(idx)
+                done.append((idx, out))
         except BaseException:
             for helper, _ in sent:  # an answer may still be on its way: not reusable
                 if helper._pending:
@@ -526,7 +544,7 @@ class GraspEvaluator:
                     self._helpers.remove(helper)  # ended on purpose, not a failure
             raise
         self._note_failed_helpers()
-        return _merge(len(X), scored, details)
+        return done
 
     def sharing_processes(self) -> int:
         """The processes that would share work now: this one and the helpers ready (never
@@ -539,46 +557,33 @@ class GraspEvaluator:
         split into contiguous chunks, the first run here (epsilon in one thread) while the
         helpers run the others; a helper that fails has its chunk run here. Each job's result
         depends on the job alone, so the results are those of one process, bit for bit."""
-        from .evaluation_pool import HelperFailed, run_task
+        from .evaluation_pool import run_task
 
         helpers = [h for h in self._helpers if h.ready(self._signature)]
         if not helpers or len(jobs) < 2:
             self._note_failed_helpers()
             return run_task(self, task, jobs)
-        parts = [idx for idx in np.array_split(np.arange(len(jobs)), len(helpers) + 1)
-                 if len(idx)]
-        mine, sent, results = [parts[0]], [], {}
-        try:
-            # fewer jobs than processes: fewer parts than helpers
-            for helper, idx in zip(helpers, parts[1:], strict=False):
-                try:
-                    helper.submit_task(task, [jobs[i] for i in idx])
-                    sent.append((helper, idx))
-                except HelperFailed:
-                    mine.append(idx)
+
+        def local(idx):
             threads, self.threads = self.threads, 1  # the other core is the helper's
             try:
-                for idx in mine:
-                    results.update(
-                        zip(idx, run_task(self, task, [jobs[i] for i in idx]), strict=True)
-                    )
+                return run_task(self, task, [jobs[i] for i in idx])
             finally:
                 self.threads = threads
-            for helper, idx in sent:
-                try:
-                    out = helper.collect_task()
-                except HelperFailed:  # run here instead: the same answer
-                    out = run_task(self, task, [jobs[i] for i in idx])
-                else:
-                    self.helper_jobs += len(idx)
-                results.update(zip(idx, out, strict=True))
-        except BaseException:
-            for helper, _ in sent:  # an answer may still be on its way: not reusable
-                if helper._pending:
-                    helper.close()
-                    self._helpers.remove(helper)
-            raise
-        self._note_failed_helpers()
+
+        def collect(helper, idx):
+            out = helper.collect_task()
+            self.helper_jobs += len(idx)
+            return out
+
+        parts = [idx for idx in np.array_split(np.arange(len(jobs)), len(helpers) + 1)
+                 if len(idx)]
+        results = {}
+        for idx, out in self._spread(
+            helpers, parts, lambda helper, idx: helper.submit_task(task, [jobs[i] for i in idx]),
+            collect, local,
+        ):
+            results.update(zip(idx, out, strict=True))
         return [results[i] for i in range(len(jobs))]
 
     def _note_failed_helpers(self) -> None:

@@ -12,7 +12,7 @@ The contacts-first seed stage's own work is shared too (:data:`SHARED_TASKS`,
 :meth:`~pinograsp.evaluation.GraspEvaluator.share`): its hand-free climbs in two lockstep parts
 and its palm fits, each with its random draws made beforehand in the run's process, in the order
 one process makes them, so that the seed grasp is the same as well (the README's box run's seed
-stage 80 s -> 70-74 s, ``docs/performance.md``, "Session 21").
+stage 96.6 s with one worker, 75.5 s with two, ``docs/performance.md``, "Session 21").
 
 How it behaves:
 

@@ -143,16 +143,16 @@ def climb_contact_sets(
     helper processes (:meth:`~pinograsp.evaluation.GraspEvaluator.share`) the climbs are split
     between the processes, each part in lockstep: a climb's result depends on its start and seed
     alone, so the results are the same."""
-    starts = np.asarray(starts, float)
-    start_epsilons = np.asarray(start_epsilons, float)
+    starts = np.array(starts, float)
+    start_epsilons = np.array(start_epsilons, float)
+    if len(starts) == 0:
+        return starts, start_epsilons
     seeds = np.array([int(rng.integers(1, 2**31 - 1)) for _ in range(len(starts))], dtype=np.int64)
     parts = [idx for idx in np.array_split(np.arange(len(starts)), evaluator.sharing_processes())
              if len(idx)]
     jobs = [ClimbJob(starts[idx], start_epsilons[idx], seeds[idx], evaluations, popsize, sigma,
                      patches) for idx in parts]
-    results = evaluator.share("hand_free_climbs", jobs) if jobs else []
-    if not results:
-        return starts.copy(), start_epsilons.copy()
+    results = evaluator.share("hand_free_climbs", jobs)
     return (np.concatenate([c for c, _ in results]), np.concatenate([e for _, e in results]))
 
 
