@@ -349,6 +349,13 @@ class SeedGraspConfig(ConfigSection):
         "candidate that passes every geometric check (violation 0) and fails only the squeeze "
         "or force closure counts as near too"
     )
+    rival: bool = Field(
+        SEED_DEFAULTS["rival"], description="contacts_first: the start the other rule chooses "
+        "(the strongest set's among the geometrically valid candidates, as near_feasible 0 with "
+        "near_valid, when the start is the best-scored candidate; else the best-scored) is a "
+        "rival start when it differs: the cmaes search races the two (optimizer.race_share) "
+        "and gives the better the rest of the budget"
+    )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
         "largest total violation of an infeasible best candidate that is still the start (the "
@@ -380,6 +387,11 @@ class SeedGraspConfig(ConfigSection):
             raise ValueError(
                 f"seed_grasp.start and start_grasp are read only by method given, not "
                 f"{self.method}"
+            )
+        if self.rival and self.method != "contacts_first":
+            raise ValueError(
+                f"seed_grasp.rival is a contacts_first start's rival; method {self.method} has "
+                "none (set seed_grasp.method: contacts_first or rival: false)"
             )
         if self.near_valid and self.near_feasible is None:
             raise ValueError(
@@ -447,8 +459,9 @@ class OptimizerConfig(ConfigSection):
         2, ge=2, description="cmaes_race: CMA-ES searches from distinct seed grasps"
     )
     race_share: float = Field(
-        0.6, gt=0, lt=1, description="cmaes_race: share of the budget split among the searches "
-        "before the best one gets the rest"
+        0.6, gt=0, lt=1, description="cmaes_race, and cmaes with a rival start "
+        "(seed_grasp.rival): share of the budget split among the searches before the best one "
+        "gets the rest"
     )
     poll_alpha_start: float = Field(_POLL.alpha_start, gt=0, description="pswarm: first poll step (fraction)")
     poll_expand: float = Field(_POLL.expand, ge=1)
@@ -545,6 +558,16 @@ class RunConfig(ConfigSection):
                 check_refinable(self.objective.build())
             except PinograspError as exc:
                 raise ValueError(str(exc)) from exc
+        if self.seed_grasp.rival and self.optimizer.method != "cmaes":
+            raise ValueError(
+                f"seed_grasp.rival needs optimizer.method cmaes, which races the two starts; "
+                f"{self.optimizer.method} would ignore the rival"
+            )
+        if self.seed_grasp.rival and self.optimizer.palm_polish > 0:
+            raise ValueError(
+                "seed_grasp.rival with optimizer.palm_polish is not built: the race of the two "
+                "starts does not polish its leader (set one of them off)"
+            )
         return self
 
 

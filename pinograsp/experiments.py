@@ -266,6 +266,7 @@ def _run_stages(
                     fit={key: getattr(config.seed_grasp, f"fit_{key}") for key in FIT_SETTINGS},
                     near_feasible=config.seed_grasp.near_feasible,
                     near_valid=config.seed_grasp.near_valid,
+                    rival=config.seed_grasp.rival,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"
@@ -320,6 +321,7 @@ def _run_stages(
             objective,
             budget=config.optimizer.max_evaluations,
             seeds=seed.seeds(),
+            rival=seed.rival,
             label=config.name,
             on_iteration=checkpoint,
             evaluator=ev,

@@ -79,6 +79,10 @@ SEED_DEFAULTS = {
     # contacts_first with near_feasible: a candidate that passes every geometric check
     # (violation 0) and fails only the squeeze or force closure counts as near too
     "near_valid": False,
+    # contacts_first: the start the other rule chooses (near_feasible 0 with near_valid when the
+    # start is the best-scored candidate, else the best-scored) is a rival start, raced by the
+    # search (pinograsp.methods.cmaes) when it differs
+    "rival": False,
 }
 
 #: near_feasible: sets whose epsilons differ by less than this (relative) count as one set
@@ -119,6 +123,8 @@ class SeedResult:
     fallback: np.ndarray | None = None  # census: the feasible approach seed, if x finds nothing
     #: (k, n) contacts_first: further starts to try, in order, before the fallback
     alternatives: np.ndarray | None = None
+    #: (n,) contacts_first with ``rival``: a second start the search races against the first
+    rival: np.ndarray | None = None
 
     def seeds(self) -> np.ndarray:
         """(s, n) the search's seeds: the start, the alternatives, the fallback."""
@@ -211,6 +217,7 @@ def find_seed_grasp(
     fit: dict | None = None,
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
     near_valid: bool = SEED_DEFAULTS["near_valid"],
+    rival: bool = SEED_DEFAULTS["rival"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -251,6 +258,8 @@ def find_seed_grasp(
             (:func:`contacts_first_seed_grasp`).
         near_valid: ``contacts_first`` with ``near_feasible``: a candidate that passes every
             geometric check and fails only the squeeze or force closure counts as near.
+        rival: ``contacts_first``: also return the start the other rule would choose, when it
+            differs (:func:`contacts_first_seed_grasp`).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -263,7 +272,7 @@ def find_seed_grasp(
         return contacts_first_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit, near_feasible, near_valid=near_valid,
+            hand_free, fit, near_feasible, near_valid=near_valid, rival=rival,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -378,6 +387,7 @@ def contacts_first_seed_grasp(
     fit: dict | None = None,
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
     near_valid: bool = SEED_DEFAULTS["near_valid"],
+    rival: bool = SEED_DEFAULTS["rival"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -409,6 +419,13 @@ def contacts_first_seed_grasp(
     feasible candidate's, whose fingertips all fit, is repaired by the search (seed 104: its
     start fails the squeeze alone, and the run ends at Q 0.2579 against 0.2296 from the
     feasible start; ``docs/best_known.md``, "Session 21").
+
+    With ``rival``, the candidate the other rule chooses (the strongest set's with
+    ``near_feasible`` 0 and ``near_valid`` when the start is the best-scored one; the
+    best-scored when ``near_feasible`` chose the start) is the result's ``rival`` when it
+    differs from the start: the two rules win and lose on different duck seeds, and the better
+    start after part of the budget is the better at the end (``docs/best_known.md``,
+    "Session 22"), so the search races them (:mod:`pinograsp.methods.cmaes`).
     """
     from .contacts_first import contacts_first_candidates
 
@@ -422,17 +439,16 @@ def contacts_first_seed_grasp(
         return approach
     X = np.stack([c.x for c in candidates])
     batch = evaluator.evaluate_batch(X)
-    k = int(np.argmax(batch.quality))
+    best_scored = int(np.argmax(batch.quality))
+    k = best_scored
     if near_feasible is not None:
-        near = batch.feasible | ((batch.violation > 0) & (batch.violation <= near_feasible))
-        if near_valid:  # every geometric check passed; the squeeze or force closure failed
-            near |= batch.violation == 0
-        if near.any():
-            eps = np.array([c.epsilon for c in candidates])
-            # the largest set's candidates, and its mirror image's (fit_mirrors: its epsilon
-            # differs by about 1e-7 relative, the friction pyramids turned with the normals)
-            eligible = np.flatnonzero(near & (eps >= eps[near].max() * (1 - SAME_EPSILON)))
-            k = int(eligible[np.argmax(batch.quality[eligible])])
+        k = _strongest_set_start(candidates, batch, near_feasible, near_valid, best_scored)
+    other = None
+    if rival:
+        other = best_scored if near_feasible is not None else _strongest_set_start(
+            candidates, batch, 0.0, True, best_scored
+        )
+    rival_x = X[other] if other is not None and other != k else None
     result = evaluator.evaluate(X[k])
     evaluations = approach.evaluations + len(X) + 1
     if (result.feasible and result.quality > approach.result.quality) or (
@@ -440,12 +456,31 @@ def contacts_first_seed_grasp(
         and (repairable_violation is None or result.violation <= repairable_violation)
     ):
         if result.feasible:
-            return SeedResult(X[k], result, evaluations, approach.poses_tried)
+            return SeedResult(X[k], result, evaluations, approach.poses_tried, rival=rival_x)
         return SeedResult(
             X[k], result, evaluations, approach.poses_tried, fallback=approach.x,
             alternatives=_alternatives(candidates, batch.quality, k, alternatives),
+            rival=rival_x,
         )
     return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried)
+
+
+def _strongest_set_start(
+    candidates, batch, near_feasible: float, near_valid: bool, otherwise: int
+) -> int:
+    """The index of the best-scored candidate of the largest hand-free epsilon among the near
+    ones (feasible, or infeasible by at most ``near_feasible`` [m] in all; with ``near_valid``
+    also those passing every geometric check), ``otherwise`` if none is near."""
+    near = batch.feasible | ((batch.violation > 0) & (batch.violation <= near_feasible))
+    if near_valid:  # every geometric check passed; the squeeze or force closure failed
+        near |= batch.violation == 0
+    if not near.any():
+        return otherwise
+    eps = np.array([c.epsilon for c in candidates])
+    # the largest set's candidates, and its mirror image's (fit_mirrors: its epsilon differs by
+    # about 1e-7 relative, the friction pyramids turned with the normals)
+    eligible = np.flatnonzero(near & (eps >= eps[near].max() * (1 - SAME_EPSILON)))
+    return int(eligible[np.argmax(batch.quality[eligible])])
 
 
 def _alternatives(candidates, quality: np.ndarray, start: int, count: int) -> np.ndarray | None:

@@ -110,6 +110,21 @@ def test_set_source_replaces_the_other_source():
     assert c.object.path == "mug.stl" and c.hand.name is None
 
 
+def test_a_rival_start_needs_contacts_first_and_cmaes_without_polish():
+    with pytest.raises(ConfigError, match="seed_grasp.rival is a contacts_first start's rival"):
+        validate_run_config({"seed_grasp": {"method": "approach", "rival": True},
+                             "optimizer": {"method": "cmaes"}})
+    with pytest.raises(ConfigError, match="seed_grasp.rival needs optimizer.method cmaes"):
+        validate_run_config({"seed_grasp": {"method": "contacts_first", "rival": True},
+                             "optimizer": {"method": "pso"}})
+    with pytest.raises(ConfigError, match="rival with optimizer.palm_polish is not built"):
+        validate_run_config({"seed_grasp": {"method": "contacts_first", "rival": True},
+                             "optimizer": {"method": "cmaes", "palm_polish": 500}})
+    c = validate_run_config({"seed_grasp": {"method": "contacts_first", "rival": True},
+                             "optimizer": {"method": "cmaes"}})
+    assert c.seed_grasp.rival
+
+
 def test_near_valid_needs_near_feasible():
     with pytest.raises(ConfigError, match="near_valid widens near_feasible's rule, which is off"):
         validate_run_config({"seed_grasp": {"near_valid": True}})

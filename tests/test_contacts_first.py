@@ -314,6 +314,23 @@ def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
                                      near_valid=True)  # 0.4 mm off is not near at 0
     assert np.array_equal(seed.x, X[flagged])
 
+    # rival: the start the other rule chooses, when it differs (the best-scored, feasible[0],
+    # against the strongest geometrically valid set's, flagged)
+    cands.pop()
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
+                                     near_valid=True, rival=True)
+    assert np.array_equal(seed.x, X[flagged]) and np.array_equal(seed.rival, X[feasible[0]])
+    plain = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, rival=True)
+    if np.array_equal(plain.x, X[feasible[0]]):  # else the approach seed won, with no rival
+        assert np.array_equal(plain.rival, X[flagged])
+    else:
+        assert plain.rival is None
+    assert contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
+                                     near_valid=True).rival is None  # rival off
+    del cands[0]  # one candidate: both rules choose it, no rival
+    assert contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
+                                     near_valid=True, rival=True).rival is None
+
 
 def test_a_pull_onto_a_disc_charts_removed_face_keeps_the_set_as_found(dlr, box):
     """pulled: where the pulled contacts land on the disc chart's removed triangle, the set is

@@ -681,8 +681,8 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit, near_feasible, near_valid):
-        seen.update(valid=near_valid, contact_sets=contact_sets, assignments=assignments,
+            hand_free, fit, near_feasible, near_valid, rival):
+        seen.update(valid=near_valid, rival=rival, contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
                     fit=fit_evaluations, repairable=repairable_violation,
                     alternatives=alternatives, search=hand_free, fitting=fit, near=near_feasible)
@@ -700,6 +700,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
                    "seed_grasp.fit_mirrors=false", "seed_grasp.fit_mirror_climb=66",
                    "seed_grasp.near_feasible=0.0003", "seed_grasp.near_valid=true",
+                   "seed_grasp.rival=true",
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
@@ -708,7 +709,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                                 "sigma": 0.02, "patches": 30.0, "polished": 7},
                     "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True,
                                 "mirrors": False, "mirror_climb": 66},
-                    "near": 0.0003, "valid": True}
+                    "near": 0.0003, "valid": True, "rival": True}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,
@@ -722,13 +723,14 @@ def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tm
         approach = seed_module.approach_seed_grasp(evaluator, rng, max_poses)
         others = np.stack([approach.x * 0.99, approach.x * 0.98])
         made["seed"] = seed_module.SeedResult(approach.x * 0.97, approach.result, 1, 1,
-                                              fallback=approach.x, alternatives=others)
+                                              fallback=approach.x, alternatives=others,
+                                              rival=approach.x * 0.96)
         return made["seed"]
 
     real_run_method = experiments.run_method
 
     def spy_run_method(problem, settings, rng):
-        made["seeds"] = problem.seeds
+        made["seeds"], made["rival"] = problem.seeds, problem.rival
         return real_run_method(problem, settings, rng)
 
     monkeypatch.setattr(seed_module, "contacts_first_seed_grasp", spy_seed)
@@ -737,3 +739,4 @@ def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tm
                    "optimizer.max_evaluations=42", "validation.enabled=false") == 0
     seed = made["seed"]
     assert np.array_equal(made["seeds"], np.stack([seed.x, *seed.alternatives, seed.fallback]))
+    assert np.array_equal(made["rival"], seed.rival)  # the seed grasp's rival, raced by cmaes

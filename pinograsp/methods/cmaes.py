@@ -28,6 +28,9 @@ instead (:class:`~pinograsp.surface_patches.PatchKeeper`; ``cma`` is told the as
 the kept candidate's score). On the box the best contacts sit on its edges
 (``docs/evaluation.md``, "Contacts kept on their patches").
 
+With a rival start (``seed_grasp.rival``, ``problem.rival``) the search from the seeds and the
+search from the rival are raced (:func:`pinograsp.methods.race.rival_race`).
+
 ``optimizer.palm_polish`` (0, off, by default): the last that many evaluations search the palm
 pose of the best feasible grasp alone, its contacts kept (:mod:`pinograsp.methods.palm_polish`;
 1,500 of the 10,000 on the default configuration changed the 40 finals of the session-14 study
@@ -41,6 +44,7 @@ import warnings
 
 import numpy as np
 
+from ..errors import PinograspError
 from ..optimizers import HistoryPoint, OptimizationResult
 from .coordinates import search_coordinates
 from .problem import BoxProblem
@@ -55,6 +59,15 @@ def cmaes(problem: BoxProblem, settings, rng: np.random.Generator) -> Optimizati
     evaluations polish the best feasible grasp's palm pose, its contacts kept
     (:mod:`pinograsp.methods.palm_polish`; with no feasible grasp by then, the search goes on)."""
     polish = int(getattr(settings, "palm_polish", 0))
+    if problem.rival is not None:  # seed_grasp.rival: the two starts raced
+        if polish > 0:
+            raise PinograspError(
+                "cmaes with a rival start and optimizer.palm_polish is not built: the race "
+                "does not polish its leader"
+            )
+        from .race import rival_race
+
+        return rival_race(problem, settings, rng)
     floor = getattr(problem.evaluator, "floor", None)
     if polish <= 0 or floor is None or polish >= problem.budget:
         return run_cmaes(problem, settings, rng, problem.budget, "cmaes")

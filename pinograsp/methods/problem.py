@@ -20,6 +20,8 @@ class BoxProblem:
         budget: exact evaluations the method may spend (methods that refine keep part of it for
             their refinements' re-scorings, :func:`pinograsp.methods.reserved_evaluations`).
         seeds: (s, n) starting candidates (the seed grasp), or None.
+        rival: (n,) a second start that ``cmaes`` races against the first
+            (``seed_grasp.rival``), or None.
         label: text before the progress bar.
         on_iteration: called with the :class:`~pinograsp.optimizers.OptimizationResult` so far
             after every iteration (checkpoints).
@@ -33,6 +35,7 @@ class BoxProblem:
     objective: Callable[[np.ndarray], np.ndarray]
     budget: int
     seeds: np.ndarray | None = None
+    rival: np.ndarray | None = None
     label: str = "search"
     on_iteration: Callable | None = None
     evaluator: object | None = None

@@ -1,12 +1,18 @@
-"""``cmaes_race``: CMA-ES from several distinct seed grasps, the budget then given to the best.
+"""Races of CMA-ES searches from distinct starts, the rest of the budget then given to the best.
 
 A 10,000-evaluation CMA-ES run ends in the basin of its seed grasp (``docs/best_known.md``: the
-spread across seeds is the basin, and IPOPT cannot leave it). This method draws
-``optimizer.race_starts`` seed grasps (the run's own and more from the approach search, whose
-evaluations count in the budget), runs a :class:`~pinograsp.methods.cmaes.CmaesSearch` from each
-on an equal part of ``race_share`` of the budget left, and then advances the one with the best
-grasp so far, with its adapted step size and covariance, to the end of the budget. Deterministic
-under the run's seed.
+spread across seeds is the basin, and IPOPT cannot leave it).
+
+``cmaes_race`` draws ``optimizer.race_starts`` seed grasps (the run's own and more from the
+approach search, whose evaluations count in the budget), runs a
+:class:`~pinograsp.methods.cmaes.CmaesSearch` from each on an equal part of ``race_share`` of the
+budget left, and then advances the one with the best grasp so far, with its adapted step size and
+covariance, to the end of the budget.
+
+:func:`rival_race` is ``cmaes`` with a rival start (``seed_grasp.rival``: the contacts-first
+start the other rule chooses): the search from the run's seeds (its alternatives and fallback
+kept) and the search from the rival get half of ``race_share`` of the budget each, and the better
+then the rest. Both deterministic under the run's seed.
 """
 
 from __future__ import annotations
@@ -22,6 +28,28 @@ from .cmaes import CmaesSearch
 from .problem import BoxProblem
 
 
+class CountedObjective:
+    """``problem.objective`` counted across the searches of a race: the evaluations, the best
+    candidate and the history (times from ``t0``, ``time.perf_counter()``)."""
+
+    def __init__(self, problem: BoxProblem, t0: float):
+        self.objective, self.t0 = problem.objective, t0
+        self.evaluations, self.best_q, self.best_x = 0, -np.inf, None
+        self.history: list[HistoryPoint] = []
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        """Candidates (N, n) -> their scores (N,), N evaluations counted."""
+        q = np.asarray(self.objective(X), float)
+        self.evaluations += len(X)
+        k = int(np.argmax(q))
+        if q[k] > self.best_q:
+            self.best_q, self.best_x = float(q[k]), np.array(X[k], float)
+        self.history.append(
+            HistoryPoint(self.evaluations, time.perf_counter() - self.t0, self.best_q)
+        )
+        return q
+
+
 def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
     """CMA-ES from ``race_starts`` seed grasps, then the best search to the end of the budget."""
     from ..seed import find_seed_grasp
@@ -30,18 +58,7 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
         raise PinograspError("cmaes_race needs the problem's grasp evaluator (its seed grasps)")
     started = time.perf_counter()
     t0 = problem.start_time if problem.start_time is not None else started
-    state = {"evaluations": 0, "best_q": -np.inf, "best_x": None, "history": []}
-
-    def counted(X: np.ndarray) -> np.ndarray:
-        q = np.asarray(problem.objective(X), float)
-        state["evaluations"] += len(X)
-        k = int(np.argmax(q))
-        if q[k] > state["best_q"]:
-            state["best_q"], state["best_x"] = float(q[k]), np.array(X[k], float)
-        state["history"].append(
-            HistoryPoint(state["evaluations"], time.perf_counter() - t0, state["best_q"])
-        )
-        return q
+    counted = CountedObjective(problem, t0)
 
     starts = [np.asarray(problem.seeds[0], float)] if problem.seeds is not None else []
     seed_evaluations = []
@@ -51,12 +68,12 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
         while len(starts) < settings.race_starts:
             found = find_seed_grasp(problem.evaluator, rng)
             seed_evaluations.append(found.evaluations)
-            state["evaluations"] += found.evaluations  # they count in the budget
+            counted.evaluations += found.evaluations  # they count in the budget
             starts.append(np.clip(found.x, problem.lower, problem.upper))
-        left = problem.budget - state["evaluations"]
+        left = problem.budget - counted.evaluations
         if left < len(starts) * settings.swarm_size:
             raise PinograspError(
-                f"cmaes_race: the seed grasps took {state['evaluations']} of the "
+                f"cmaes_race: the seed grasps took {counted.evaluations} of the "
                 f"{problem.budget} evaluations; too few are left for {len(starts)} searches"
             )
         inner = replace(problem, objective=counted, on_iteration=None)
@@ -72,16 +89,16 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
     except KeyboardInterrupt:
         status = "interrupted"
         leader = None
-    best_x = state["best_x"] if state["best_x"] is not None else (starts[0] if starts else None)
+    best_x = counted.best_x if counted.best_x is not None else (starts[0] if starts else None)
     if best_x is None:
         raise PinograspError("cmaes_race stopped before it scored a candidate")
     return OptimizationResult(
         x=np.asarray(best_x, float),
-        quality=float(state["best_q"]),
-        evaluations=int(state["evaluations"]),
+        quality=float(counted.best_q),
+        evaluations=int(counted.evaluations),
         wall_time_s=time.perf_counter() - started,
         status=status,
-        history=list(state["history"]),
+        history=list(counted.history),
         method="cmaes_race",
         info={
             "starts": len(starts),
@@ -91,3 +108,63 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
             "search_evaluations": [int(s.evaluations) for s in searches],
         },
     )
+
+
+def rival_race(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
+    """``cmaes`` from the problem's seeds raced against ``cmaes`` from ``problem.rival``.
+
+    Each search gets ``int(race_share * budget) // 2`` evaluations (the seeds' search first,
+    its fallbacks as in a plain ``cmaes`` run; the rival's without fallbacks, its palm repaired
+    first as any infeasible start's); the one with the better grasp then (the seeds' on a tie)
+    goes on, its step size and covariance kept, to the end of the budget. The result is the
+    leader's (its kept candidates, restarts, repairs) with the race's evaluations, history and
+    best, and ``info["race"]``: each search's best after its share, its evaluations, and the
+    leader (0: the seeds', 1: the rival's; None if interrupted before the race ended).
+    """
+    if problem.rival is None:
+        raise PinograspError("rival_race needs a problem with a rival start")
+    started = time.perf_counter()
+    t0 = problem.start_time if problem.start_time is not None else started
+    counted = CountedObjective(problem, t0)
+
+    def report(_partial: OptimizationResult) -> None:  # the race so far, not one search's
+        problem.on_iteration(
+            OptimizationResult(
+                x=np.asarray(counted.best_x, float), quality=counted.best_q,
+                evaluations=counted.evaluations, wall_time_s=time.perf_counter() - started,
+                status="running", history=list(counted.history), method="cmaes",
+            )
+        )
+
+    inner = replace(
+        problem, objective=counted, on_iteration=None if problem.on_iteration is None else report
+    )
+    searches = [
+        CmaesSearch(inner, settings, rng, problem.budget, "cmaes"),
+        CmaesSearch(inner, settings, rng, problem.budget, "cmaes", start=problem.rival),
+    ]
+    share = int(settings.race_share * problem.budget) // 2
+    first_phase, leader, status = [], None, "completed"
+    try:
+        for search in searches:
+            search.advance(share)
+            first_phase.append(float(search.best_q))
+        leader = 0 if searches[0].best_q >= searches[1].best_q else 1
+        search = searches[leader]
+        search.advance(search.evaluations + problem.budget - counted.evaluations)
+    except KeyboardInterrupt:
+        status = "interrupted"
+    ahead = searches[leader] if leader is not None else max(searches, key=lambda s: s.best_q)
+    result = ahead.snapshot()
+    if counted.best_x is not None:
+        result.x, result.quality = counted.best_x.copy(), float(counted.best_q)
+    result.evaluations = int(counted.evaluations)
+    result.history = list(counted.history)
+    result.status = status
+    result.wall_time_s = time.perf_counter() - started
+    result.info["race"] = {
+        "first_phase_best": first_phase,
+        "search_evaluations": [int(s.evaluations) for s in searches],
+        "leader": leader,
+    }
+    return result
