@@ -6,7 +6,9 @@
 #   pinograsp study configs/study_rival.yaml --out runs/study_rival
 #   python tools/compare_studies.py runs/study_rival/runs.csv \
 #       docs/study_hand_free_polished_runs.csv --method-a cmaes --method-b cmaes
-# Results: docs/best_known.md ("Session 22").
+# Results: docs/best_known.md ("Session 22"), docs/study_rival_runs.csv: duck median 0.2265 ->
+# 0.2285 (p 0.50; 7 races, the rival won 2: seed 104 +0.040, 115 +0.010), box 0.3298 -> 0.3297
+# (p 0.32; 1 race); holds 17/20 and 19/20 (18/20 and 18/20): not a default.
 name: study_rival
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
