@@ -137,6 +137,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
             + (f" (best of {tried} candidates simulated)" if tried > 1 else "")
             + f"; {out}/validation.json"
         )
+        note = _closing_note(f.plan) if not v.get("holds") else None
+        if note:
+            print(note)
     if outcome.status == "interrupted":
         print(
             f"interrupted; the best grasp so far is in {out}/result.json (pinograsp show {out} "
@@ -152,6 +155,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         return 130
     return 0
+
+
+#: [m] a closing-path dip above this is named when a grasp does not hold: the deepest of the 37
+#: grasps whose settle held in session 22's study was 0.73 mm, the settle failures' 0.75-1.52
+CLOSING_DIP_NOTE = 5e-4
+
+
+def _closing_note(plan: dict | None) -> str | None:
+    """A line naming the fingers whose closing path sweeps into the object by more than
+    :data:`CLOSING_DIP_NOTE` (a plan record's ``closing_dips_m``, by finger), or None."""
+    dips = (plan or {}).get("closing_dips_m") or {}
+    deep = [(name, d) for name, d in dips.items() if d > CLOSING_DIP_NOTE]
+    if not deep:
+        return None
+    which = ", ".join(f"the {name}'s by {1000 * d:.2f} mm" for name, d in deep)
+    return (
+        f"  the closing path sweeps into the object ({which}) before the contact: a finger that "
+        "touches first can push the object out of the hand (docs/validation.md)"
+    )
 
 
 def _best_known_line(config, quality: float) -> str | None:
@@ -253,6 +275,9 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         f"(settle {out['settle_rotation_deg']:.1f} deg, {out['fingers_in_contact']} fingers in "
         f"contact); {target}/validation.json"
     )
+    note = _closing_note(out.get("plan")) if not out["holds"] else None
+    if note:
+        print(note)
     return 0
 
 

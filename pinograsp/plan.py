@@ -75,6 +75,9 @@ class GraspPlan:
         torques: (nv,) [N m] the joint torques that produce them.
         status: ``"ok"``, or ``"no_squeeze"`` (``squeeze`` then equals ``grasp``).
         pregrasp_clear: every finger shape is ``pregrasp_clearance`` away at the pre-grasp.
+        closing_dips: (F,) [m] how much deeper each finger's shapes go into the object on the
+            closing path (the joint-space line from ``pregrasp`` to ``grasp`` the simulation
+            drives) than at the grasp (:meth:`GraspPlanner.closing_dips`); None if not computed.
     """
 
     pregrasp: np.ndarray
@@ -84,6 +87,7 @@ class GraspPlan:
     torques: np.ndarray
     status: str
     pregrasp_clear: bool
+    closing_dips: np.ndarray | None = None
 
 
 def contact_jacobians(hand: Hand, q: np.ndarray, palm: PalmPose, normals: np.ndarray) -> np.ndarray:
@@ -401,6 +405,11 @@ def least_squeeze(problem: SqueezeProblem | None) -> tuple[np.ndarray, np.ndarra
     return res.x, problem.J.T @ res.x
 
 
+#: the fractions of the closing path (pre-grasp -> grasp) at which :meth:`GraspPlanner.closing_dips`
+#: measures the fingers' clearances
+CLOSING_SAMPLES = (0.2, 0.4, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95)
+
+
 class GraspPlanner:
     """Pre-grasp and squeeze of grasps of one object by one hand.
 
@@ -583,16 +592,37 @@ class GraspPlanner:
                 q_pre, clear[i] = best_q, best >= clearance
         return q_pre, bool(clear.all())
 
+    def closing_dips(self, pregrasp: np.ndarray, q: np.ndarray, palm: PalmPose) -> np.ndarray:
+        """(F,) [m] for each finger, how much deeper its shapes go into the object on the
+        joint-space line from ``pregrasp`` to ``q`` (sampled at :data:`CLOSING_SAMPLES`) than at
+        ``q``: max(0, min(clearance(q), 0) - min_t clearance(t)); 0 when the path reaches the
+        object only at its end.
+
+        A finger whose closing arc sweeps through the surface touches the object before the
+        others and, in the simulation, pushes the free object out of the hand: the duck's
+        highest-Q grasps, whose thumbs dip 0.6-1.5 mm (``docs/best_known.md``, "Session 22").
+        """
+        pregrasp, q = np.asarray(pregrasp, float), np.asarray(q, float)
+        end = np.minimum(self.finger_clearances(q, palm), 0.0)
+        path = np.min(
+            [self.finger_clearances(pregrasp + t * (q - pregrasp), palm) for t in CLOSING_SAMPLES],
+            axis=0,
+        )
+        return np.maximum(0.0, end - path)
+
     def plan(
         self, q: np.ndarray, palm: PalmPose, points: np.ndarray, normals: np.ndarray
     ) -> GraspPlan:
-        """The pre-grasp, grasp and squeeze of one grasp."""
+        """The pre-grasp, grasp and squeeze of one grasp, with the closing path's dips."""
         q = np.asarray(q, float)
         points, normals = np.asarray(points, float), np.asarray(normals, float)
         pre, clear = self.pregrasp(q, palm, normals)
+        dips = self.closing_dips(pre, q, palm)
         out = self.squeeze(q, palm, points, normals)
         if out is None:
             F, nv = len(points), self.hand.model.nv
-            return GraspPlan(pre, q, q.copy(), np.zeros((F, 3)), np.zeros(nv), "no_squeeze", clear)
+            return GraspPlan(
+                pre, q, q.copy(), np.zeros((F, 3)), np.zeros(nv), "no_squeeze", clear, dips
+            )
         squeeze, forces, torques = out
-        return GraspPlan(pre, q, squeeze, forces, torques, "ok", clear)
+        return GraspPlan(pre, q, squeeze, forces, torques, "ok", clear, dips)

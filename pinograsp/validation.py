@@ -31,6 +31,9 @@ def plan_record(hand: Hand, plan: GraspPlan) -> dict:
         "squeeze": hand.joint_positions(plan.squeeze),
         "forces_n": plan.forces.tolist(),
         "joint_torques_nm": plan.torques.tolist(),
+        "closing_dips_m": None
+        if plan.closing_dips is None
+        else {f.name: float(d) for f, d in zip(hand.fingers, plan.closing_dips, strict=True)},
     }
 
 

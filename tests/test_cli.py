@@ -125,3 +125,14 @@ def test_show_says_which_object_when_a_directory_mixes_two_runs(finished_run_dir
     (mixed / "config.yaml").write_text(text)
     assert main(["show", str(mixed)]) == 2
     assert "describes dlr_hit2 on duck" in capsys.readouterr().err
+
+
+def test_a_grasp_that_fails_names_the_fingers_whose_closing_path_sweeps_into_the_object():
+    from pinograsp.cli import _closing_note
+
+    plan = {"closing_dips_m": {"thumb": 0.00075, "index": 0.0, "little": 0.0001}}
+    note = _closing_note(plan)
+    assert "the thumb's by 0.75 mm" in note and "little" not in note
+    plan["closing_dips_m"]["thumb"] = 0.0004  # below the 0.5 mm named
+    assert _closing_note(plan) is None
+    assert _closing_note({}) is None and _closing_note(None) is None  # older records

@@ -120,6 +120,30 @@ def test_pregrasp_clears_the_object(pinch):
     assert np.all(np.einsum("fj,fj->f", moved, X) > 0)
 
 
+def test_closing_dips_measure_how_far_a_closing_path_sweeps_into_the_object(pinch):
+    """Finger 0 closes from a pre-grasp 4 cm to the side and 1 cm inside its contact's
+    tangent plane: its straight path (Cartesian joints) passes through the sphere, by
+    0.04 - min_t |tip(t)| at the sampled fractions; finger 1 retreats along its normal and
+    does not dip. The planner's own pre-grasps of the pinch do not dip."""
+    from pinograsp.plan import CLOSING_SAMPLES
+
+    hand, obj, q = pinch
+    planner = _planner(hand, obj)
+    palm = PalmPose.identity()
+    pre = q.copy()
+    pre[0:3] = [R_OBJ + R_TIP - 0.01 - 0.07, 0.04, 0.0]  # tip at (0.03, 0.04, 0)
+    pre[3:6] = q[3:6] + 0.01 * X[1]  # finger 1 moved 1 cm back along its outward normal
+    dips = planner.closing_dips(pre, q, palm)
+    t = np.array(CLOSING_SAMPLES)
+    tips = np.stack([0.03 + 0.01 * t, 0.04 * (1 - t)], axis=1)
+    expected = (R_OBJ + R_TIP) - np.linalg.norm(tips, axis=1).min()
+    assert expected > 1e-3  # the path goes 1.2 mm deep at t = 0.8
+    assert dips[0] == pytest.approx(expected, abs=2e-4)  # the icosphere's facets: 0.1 mm
+    assert dips[1] == pytest.approx(0.0, abs=1e-9)
+    plan = planner.plan(q, palm, R_OBJ * X, X)
+    assert plan.closing_dips.shape == (2,) and np.all(plan.closing_dips < 1e-9)
+
+
 def test_the_upper_joint_limit_binds_too(tmp_path, pinch):
     _, obj, _ = pinch
     # finger 0 free (q = -0.01), finger 1 at the upper end of its travel (q = +0.03)

@@ -47,6 +47,9 @@ def test_run_validates_its_final_grasp_and_records_the_plan(default_run, capsys)
     assert plan["status"] == "ok"  # the default feasibility requires a squeeze
     forces = np.array(plan["forces_n"])
     assert np.abs(forces.sum(axis=0)).max() < 1e-6  # they balance
+    # the closing path's dips by finger, as the planner measures them on this grasp
+    assert set(plan["closing_dips_m"]) == {f.name for f in hand.fingers}
+    assert all(d >= 0 for d in plan["closing_dips_m"].values())
 
 
 def test_validate_command_records_the_verdict_in_result_json(default_run, tmp_path):
