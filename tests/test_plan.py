@@ -142,6 +142,18 @@ def test_closing_dips_measure_how_far_a_closing_path_sweeps_into_the_object(pinc
     assert dips[1] == pytest.approx(0.0, abs=1e-9)
     plan = planner.plan(q, palm, R_OBJ * X, X)
     assert plan.closing_dips.shape == (2,) and np.all(plan.closing_dips < 1e-9)
+    # measured against the grasp's own clearance: a grasp 1 mm into the sphere approached
+    # along its normal does not dip; a grasp 2 mm short approached by a path that passes within
+    # 1 mm of the surface does not either (the path never touches)
+    deep, short = q.copy(), q.copy()
+    deep[3:6] = q[3:6] - 0.001 * X[1]  # finger 1's tip 1 mm inside
+    short[0:3] = q[0:3] + 0.002 * X[0]  # finger 0's tip 2 mm short
+    pre = deep.copy()
+    pre[3:6] = deep[3:6] + 0.01 * X[1]
+    pre[0:3] = [R_OBJ + R_TIP + 0.002 - 0.01 - 0.07, 0.04, 0.0]
+    assert planner.finger_clearances(deep, palm)[1] == pytest.approx(-0.001, abs=2e-4)
+    dips = planner.closing_dips(pre, np.concatenate([short[0:3], deep[3:6]]), palm)
+    assert np.all(dips < 1e-9)
 
 
 def test_the_upper_joint_limit_binds_too(tmp_path, pinch):
