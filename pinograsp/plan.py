@@ -599,8 +599,9 @@ class GraspPlanner:
         object only at its end.
 
         A finger whose closing arc sweeps through the surface touches the object before the
-        others and, in the simulation, pushes the free object out of the hand: the duck's
-        highest-Q grasps, whose thumbs dip 0.6-1.5 mm (``docs/best_known.md``, "Session 22").
+        others and can push the free object out of the hand in the simulation: the duck's
+        highest-Q grasps, whose thumbs dip 0.6-1.5 mm, fall out as the hand closes (a dip-free
+        pre-grasp alone does not save them; ``docs/best_known.md``, "Session 22").
         """
         pregrasp, q = np.asarray(pregrasp, float), np.asarray(q, float)
         end = np.minimum(self.finger_clearances(q, palm), 0.0)
