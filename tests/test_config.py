@@ -101,6 +101,30 @@ def test_shipped_configs_validate():
     assert (paper.chart.kind, paper.objective.kind) == ("disc", "paper")
 
 
+def test_every_shipped_configuration_validates():
+    """Each file of configs/ loads: a run configuration, or a study whose every run validates
+    (a study configuration whose keys went stale would fail only when someone ran it)."""
+    from pathlib import Path
+
+    import yaml
+
+    from pinograsp.studies import expand_runs, load_study_config
+
+    root = Path(__file__).resolve().parents[1] / "configs"
+    files = sorted(root.glob("*.yaml"))
+    assert len(files) > 40
+    studies = 0
+    for path in files:
+        data = yaml.safe_load(path.read_text())
+        if "methods" in data or "seeds" in data:
+            study, base_dir = load_study_config(path)
+            assert expand_runs(study, base_dir), path.name
+            studies += 1
+        else:
+            load_run_config(path)
+    assert studies > 20
+
+
 def test_set_source_replaces_the_other_source():
     data = {"object": {"name": "parallelepiped"}, "hand": {"name": "dlr_hit2"}}
     set_override(data, "object.path=mug.stl")
