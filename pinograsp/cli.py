@@ -157,9 +157,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-#: [m] a closing-path dip above this is named when a grasp does not hold: the deepest of the 37
-#: grasps whose settle held in session 22's study was 0.73 mm, the settle failures' 0.75-1.52
-CLOSING_DIP_NOTE = 5e-4
+#: [m] a closing-path dip above this is named when a grasp does not hold: over the duck's runs of
+#: sessions 20-22's studies the thumbs of the grasps that fell out during the settle dipped
+#: 0.47-1.52 mm, those of the grasps that held at most 0.36 mm (docs/best_known.md, "Session 22")
+CLOSING_DIP_NOTE = 4e-4
 
 
 def _closing_note(plan: dict | None) -> str | None:

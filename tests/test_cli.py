@@ -133,6 +133,6 @@ def test_a_grasp_that_fails_names_the_fingers_whose_closing_path_sweeps_into_the
     plan = {"closing_dips_m": {"thumb": 0.00075, "index": 0.0, "little": 0.0001}}
     note = _closing_note(plan)
     assert "the thumb's by 0.75 mm" in note and "little" not in note
-    plan["closing_dips_m"]["thumb"] = 0.0004  # below the 0.5 mm named
+    plan["closing_dips_m"]["thumb"] = 0.0003  # below the 0.4 mm named
     assert _closing_note(plan) is None
     assert _closing_note({}) is None and _closing_note(None) is None  # older records
