@@ -50,6 +50,19 @@ class CountedObjective:
         return q
 
 
+def race(searches: list[CmaesSearch], share: int, left: int, first_phase: list) -> int:
+    """Advance each search to ``share`` evaluations (its best then appended to
+    ``first_phase``, so an interrupt keeps what was reached), then the one with the best grasp
+    (the first on a tie) until the searches have spent ``left`` in all; the leader's index."""
+    for search in searches:
+        search.advance(share)
+        first_phase.append(float(search.best_q))
+    leader = max(range(len(searches)), key=lambda i: searches[i].best_q)
+    used = sum(s.evaluations for s in searches)
+    searches[leader].advance(searches[leader].evaluations + (left - used))
+    return leader
+
+
 def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
     """CMA-ES from ``race_starts`` seed grasps, then the best search to the end of the budget."""
     from ..seed import find_seed_grasp
@@ -80,12 +93,7 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
         searches = [
             CmaesSearch(inner, settings, rng, left, "cmaes_race", start=x) for x in starts
         ]
-        share = int(settings.race_share * left) // len(starts)
-        for search in searches:
-            search.advance(share)
-        leader = max(range(len(searches)), key=lambda i: searches[i].best_q)
-        used = sum(s.evaluations for s in searches)
-        searches[leader].advance(searches[leader].evaluations + (left - used))
+        leader = race(searches, int(settings.race_share * left) // len(starts), left, [])
     except KeyboardInterrupt:
         status = "interrupted"
         leader = None
@@ -146,12 +154,7 @@ def rival_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
     share = int(settings.race_share * problem.budget) // 2
     first_phase, leader, status = [], None, "completed"
     try:
-        for search in searches:
-            search.advance(share)
-            first_phase.append(float(search.best_q))
-        leader = 0 if searches[0].best_q >= searches[1].best_q else 1
-        search = searches[leader]
-        search.advance(search.evaluations + problem.budget - counted.evaluations)
+        leader = race(searches, share, problem.budget, first_phase)
     except KeyboardInterrupt:
         status = "interrupted"
     ahead = searches[leader] if leader is not None else max(searches, key=lambda s: s.best_q)
