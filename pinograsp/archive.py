@@ -20,7 +20,12 @@ class DistinctArchive:
         threshold: distinct means max_i |x_i - y_i| / (upper_i - lower_i) > threshold.
     """
 
-    def __init__(self, lower: np.ndarray, upper: np.ndarray, size: int, threshold: float = 0.02):
+    #: distinct means more than this fraction of the box apart in some coordinate
+    THRESHOLD = 0.02
+
+    def __init__(
+        self, lower: np.ndarray, upper: np.ndarray, size: int, threshold: float = THRESHOLD
+    ):
         self.span = np.asarray(upper, float) - np.asarray(lower, float)
         self.size, self.threshold = int(size), float(threshold)
         self.x: list[np.ndarray] = []

@@ -140,6 +140,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         note = _closing_note(f.plan) if not v.get("holds") else None
         if note:
             print(note)
+    if r.grasps is not None:
+        print(_grasps_line(r, config.output.grasps))
     if outcome.status == "interrupted":
         print(
             f"interrupted; the best grasp so far is in {out}/result.json (pinograsp show {out} "
@@ -155,6 +157,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         return 130
     return 0
+
+
+def _grasps_line(r, asked: int) -> str:
+    """What ``output.grasps`` kept: how many of those asked, how many searched apart
+    (:mod:`pinograsp.further_grasps`), and how many hold."""
+    searched = [g for g in r.grasps if getattr(g, "source", None) == "grasp_search"]
+    line = f"  {len(r.grasps)} of the {asked} distinct grasps asked for"
+    if searched:
+        evaluations = sum(int(getattr(g, "search_evaluations", 0)) for g in searched)
+        line += (f", {len(searched)} of them searched from the seed stage's other candidates "
+                 f"({evaluations} evaluations more)")
+    held = [g.validation["holds"] for g in r.grasps if getattr(g, "validation", None)]
+    if held:
+        line += f"; {sum(held)} hold in all six directions"
+    return line + "; result.json's grasps, grasps.json"
 
 
 #: [m] a closing-path dip above this is named when a grasp does not hold: over the duck's runs of

@@ -506,6 +506,13 @@ class OutputConfig(ConfigSection):
         "evaluated, planned and validated) in result.json's grasps and in grasps.json; 1: the "
         "final grasp only"
     )
+    grasp_search: int = Field(
+        1500, ge=0, description="with grasps > 1: when the search kept fewer distinct feasible "
+        "grasps, each missing one is searched (the run's optimizer with this many exact "
+        "evaluations, no palm polish) from the next of the seed stage's other candidates "
+        "(contacts_first: other contact sets or finger assignments), after and apart from the "
+        "run's own budget, which it does not change; 0: none"
+    )
     export: list[str] = Field(
         ["json"], description="grasp exports: json (grasps.json), glb / obj (the posed hand "
         "and object as grasp_final.glb / .obj)"
@@ -563,6 +570,19 @@ class RunConfig(ConfigSection):
                 f"seed_grasp.rival needs optimizer.method cmaes, which races the two starts; "
                 f"{self.optimizer.method} would ignore the rival"
             )
+        if self.output.grasps > 1 and self.output.grasp_search > 0:
+            from .methods import check_budget
+
+            search = self.optimizer.model_copy(
+                update={"max_evaluations": self.output.grasp_search, "palm_polish": 0}
+            )
+            try:
+                check_budget(search)
+            except PinograspError as exc:
+                raise ValueError(
+                    f"output.grasp_search = {self.output.grasp_search} is too small for the "
+                    f"further grasps' searches: {exc}"
+                ) from exc
         if self.seed_grasp.rival and self.optimizer.palm_polish > 0:
             raise ValueError(
                 "seed_grasp.rival with optimizer.palm_polish is not built: the race of the two "

@@ -346,7 +346,9 @@ def _run_stages(
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
                 if config.output.grasps > 1:
-                    ranked = ranked_grasps(setup, result, archive, config.output.grasps, final)
+                    ranked = ranked_grasps(
+                        setup, result, archive, config.output.grasps, final, seed.pool
+                    )
         except KeyboardInterrupt:  # during the final evaluation, plan or simulation
             status, stage = "interrupted", "validation"
         record = {
@@ -356,6 +358,11 @@ def _run_stages(
             "initial": grasp_record(setup, seed.result),
             "final": {**grasp_record(setup, final), "plan": plan},
             **({"grasps": ranked} if ranked is not None else {}),
+            **(
+                {"grasp_search_evaluations": sum(g.get("search_evaluations", 0) for g in ranked)}
+                if ranked is not None
+                else {}
+            ),
             "evaluations": result.evaluations,
             "optimizer_info": result.info,
             "seed_evaluations": seed.evaluations,
@@ -489,10 +496,16 @@ def ranked_grasps(
     archive: DistinctArchive,
     k: int,
     final: EvaluationResult | None = None,
+    pool: np.ndarray | None = None,
 ) -> list[dict]:
     """The run's ``k`` best distinct feasible grasps (its final grasp, else the search's best,
-    then the archive's), ranked by quality, each evaluated exactly, planned and (when validation
-    is enabled) simulated: the ``grasps`` entry of result.json (``output.grasps``)."""
+    then the archive's; where those are fewer than ``k``, grasps searched from the seed stage's
+    other candidates ``pool``, :mod:`pinograsp.further_grasps`), ranked by quality, each
+    evaluated exactly, planned and (when validation is enabled) simulated: the ``grasps`` entry
+    of result.json (``output.grasps``). Each entry's ``source`` is ``search`` (the run's
+    search) or ``grasp_search`` (with ``search_start``, the pool row, and
+    ``search_evaluations``)."""
+    from .further_grasps import searched_grasps
     from .validation import grasp_from_record, make_validator, plan_record
 
     config, hand = setup.config, setup.hand
@@ -503,12 +516,22 @@ def ranked_grasps(
 
         validator = None
         planner = setup.evaluator.planner or planner_from_config(config, hand, setup.object)
+    ev = setup.evaluator
+    kept = [
+        (x, grasp, {"source": "search"})
+        for x in _distinct_candidates(ev, _best_x(result, final), archive, k)
+        if (grasp := ev.evaluate(x)).feasible
+    ]
+    threshold = archive.threshold if archive is not None else DistinctArchive.THRESHOLD
+    for found in searched_grasps(ev, config.optimizer, pool, [x for x, _, _ in kept], k,
+                                 config.output.grasp_search, config.seed, threshold):
+        kept.append((found.x, ev.evaluate(found.x), {
+            "source": "grasp_search", "search_start": found.start,
+            "search_evaluations": found.evaluations,
+        }))
     out = []
-    for x in _distinct_candidates(setup.evaluator, _best_x(result, final), archive, k):
-        grasp = setup.evaluator.evaluate(x)
-        if not grasp.feasible:
-            continue
-        entry = grasp_record(setup, grasp)
+    for _, grasp, source in kept:
+        entry = {**grasp_record(setup, grasp), **source}
         q, palm, points, normals = grasp_from_record(hand, entry)
         if validator is not None:
             plan, outcome = validator.validate(q, palm, points, normals)

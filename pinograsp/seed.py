@@ -125,6 +125,10 @@ class SeedResult:
     alternatives: np.ndarray | None = None
     #: (n,) contacts_first with ``rival``: a second start the search races against the first
     rival: np.ndarray | None = None
+    #: (m, n) contacts_first: one candidate of every contact set and finger assignment other
+    #: than the start's, best-scored first: where a run searches the further distinct grasps
+    #: ``output.grasps`` asks for and its search did not find (``output.grasp_search``)
+    pool: np.ndarray | None = None
 
     def seeds(self) -> np.ndarray:
         """(s, n) the search's seeds: the start, the alternatives, the fallback."""
@@ -455,14 +459,17 @@ def contacts_first_seed_grasp(
         not result.feasible
         and (repairable_violation is None or result.violation <= repairable_violation)
     ):
+        pool = _alternatives(candidates, batch.quality, k, len(candidates))
         if result.feasible:
-            return SeedResult(X[k], result, evaluations, approach.poses_tried, rival=rival_x)
+            return SeedResult(X[k], result, evaluations, approach.poses_tried, rival=rival_x,
+                              pool=pool)
         return SeedResult(
             X[k], result, evaluations, approach.poses_tried, fallback=approach.x,
             alternatives=_alternatives(candidates, batch.quality, k, alternatives),
-            rival=rival_x,
+            rival=rival_x, pool=pool,
         )
-    return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried)
+    return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried,
+                      pool=_alternatives(candidates, batch.quality, None, len(candidates)))
 
 
 def _strongest_set_start(
@@ -483,11 +490,13 @@ def _strongest_set_start(
     return int(eligible[np.argmax(batch.quality[eligible])])
 
 
-def _alternatives(candidates, quality: np.ndarray, start: int, count: int) -> np.ndarray | None:
+def _alternatives(
+    candidates, quality: np.ndarray, start: int | None, count: int
+) -> np.ndarray | None:
     """(<= count, n) the best-scored candidates of contact sets or finger assignments other than
-    the start's and each other's (a set's pulled twin is the same one), best first; None if
-    there are none."""
-    taken = {(candidates[start].epsilon, candidates[start].assignment)}
+    the start's (None: no start among them) and each other's (a set's pulled twin is the same
+    one), best first; None if there are none."""
+    taken = set() if start is None else {(candidates[start].epsilon, candidates[start].assignment)}
     rows = []
     for i in np.argsort(-quality, kind="stable"):
         if len(rows) == count:

@@ -156,3 +156,17 @@ def test_near_valid_needs_near_feasible():
     assert c.seed_grasp.near_valid and c.seed_grasp.near_feasible == 0.0
     with pytest.raises(ConfigError, match="near_feasible: Input should be greater than or equal"):
         validate_run_config({"seed_grasp": {"near_feasible": -1e-3}})
+
+
+def test_the_further_grasps_budget_must_hold_the_runs_search():
+    """output.grasp_search is each further grasp's search budget (pinograsp.further_grasps):
+    with grasps > 1, too small for the run's method is refused, naming it; unchecked (unused)
+    with one grasp or at 0."""
+    with pytest.raises(ConfigError, match="output.grasp_search = 41 is too small"):
+        validate_run_config({"output": {"grasps": 3, "grasp_search": 41},
+                             "optimizer": {"method": "cmaes", "swarm_size": 42}})
+    for output in ({"grasps": 3, "grasp_search": 42}, {"grasps": 1, "grasp_search": 41},
+                   {"grasps": 3, "grasp_search": 0}):
+        c = validate_run_config({"output": output, "optimizer": {"method": "cmaes"}})
+        assert c.output.grasp_search == output["grasp_search"]
+    assert validate_run_config({}).output.grasp_search == 1500

@@ -131,6 +131,12 @@ def test_an_infeasible_start_carries_the_best_of_other_sets_and_assignments(box,
         else:
             assert seed.alternatives is None
         assert np.array_equal(seed.seeds(), np.stack([X[order[0]], *rows, approach.x]))
+        # output.grasp_search's starts: every other (set, assignment) pair, whatever the count
+        assert np.array_equal(seed.pool, np.stack([X[order[i]] for i in (1, 2, 5)]))
+    # no candidate repairable: the approach seed is the start, and the pool has every pair
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, repairable_violation=0.0)
+    assert np.array_equal(seed.x, approach.x)
+    assert np.array_equal(seed.pool, np.stack([X[order[i]] for i in (0, 1, 2, 5)]))
 
 
 def test_a_hand_without_closed_form_ik_is_refused(allegro_right):

@@ -476,6 +476,70 @@ def test_a_run_returns_its_k_best_distinct_grasps(tmp_path):
     assert labels == ["final", "initial"] + [f"rank{k}" for k in range(1, len(grasps) + 1)]
 
 
+def test_missing_grasps_are_searched_from_the_seed_stages_other_candidates(
+    tmp_path, capsys, monkeypatch
+):
+    """A short default run keeps one distinct grasp; with output.grasp_search it searches the
+    others it asks for from the seed stage's other candidates (here, so that the test's small
+    seed stage has feasible ones: approach seed grasps of other random generators): k
+    feasible, pairwise distinct, ranked, each with its source; the final grasp and the run's
+    evaluations the same as without them."""
+    import dataclasses
+
+    import pinograsp.experiments as experiments
+    from pinograsp.seed import approach_seed_grasp
+
+    real = experiments.find_seed_grasp
+
+    def with_pool(ev, rng, **kwargs):
+        seed = real(ev, rng, **kwargs)
+        pool = [approach_seed_grasp(ev, np.random.default_rng(s), 200).x for s in (1, 2, 4, 5)]
+        return dataclasses.replace(seed, pool=np.stack(pool))
+
+    monkeypatch.setattr(experiments, "find_seed_grasp", with_pool)
+    records = {}
+    for budget in (0, 600):
+        out = tmp_path / f"g{budget}"
+        assert run_set(CONFIGS / "default.yaml", out, FAST_SET, *QUICK_SEED_STAGE,
+                       "output.grasps=3", f"output.grasp_search={budget}",
+                       "output.figures=false", "validation.enabled=false") == 0
+        records[budget] = json.loads((out / "result.json").read_text())
+    printed = capsys.readouterr().out
+    plain, searched = records[0], records[600]
+    assert len(plain["grasps"]) < 3  # what the search keeps alone (else this test tests nothing)
+    for key in ("initial", "final", "evaluations", "seed_evaluations", "optimizer_info"):
+        assert searched[key] == plain[key]
+    grasps = searched["grasps"]
+    assert len(grasps) == 3 and all(g["feasible"] for g in grasps)
+    qualities = [g["quality"] for g in grasps]
+    assert qualities == sorted(qualities, reverse=True)
+    extra = [g for g in grasps if g["source"] == "grasp_search"]
+    assert len(extra) == 3 - len(plain["grasps"])
+    assert all(g["search_evaluations"] == 600 for g in extra)
+    assert searched["grasp_search_evaluations"] == 600 * len(extra)
+    assert plain["grasp_search_evaluations"] == 0
+    assert sorted(g["search_start"] for g in extra) == sorted(set(g["search_start"] for g in extra))
+    assert [g["x"] for g in grasps if g["source"] == "search"] == [g["x"] for g in plain["grasps"]]
+    span = np.array(searched["grasps"][0]["x"]) * 0  # the box, from the run's configuration
+    from pinograsp.config import load_run_config
+    from pinograsp.setup import build_setup
+
+    config, _ = load_run_config(CONFIGS / "default.yaml", [])
+    ev = build_setup(config).evaluator
+    try:
+        span = ev.upper - ev.lower
+        for a in range(3):
+            for b in range(a + 1, 3):
+                gap = np.abs(np.subtract(grasps[a]["x"], grasps[b]["x"]) / span).max()
+                assert gap > 0.02
+                assert ev.evaluate(np.array(grasps[a]["x"])).quality == pytest.approx(
+                    grasps[a]["quality"], abs=1e-12)
+    finally:
+        ev.close()
+    assert (f"3 of the 3 distinct grasps asked for, {len(extra)} of them searched from the seed "
+            f"stage's other candidates ({600 * len(extra)} evaluations more)") in printed
+
+
 @pytest.mark.parametrize("hand", ["allegro_right", "allegro_left"])
 def test_a_short_default_run_with_each_allegro_hand(tmp_path, hand):
     """The shipped four-fingered hands through a whole run (approach seed, swarm, final
