@@ -97,7 +97,8 @@ def test_a_start_near_a_kept_grasp_is_skipped_and_a_result_not_distinct_or_infea
                                   status="completed", history=[], method="cmaes")
 
     monkeypatch.setattr(further, "run_method", fake_run)
-    found = further.searched_grasps(box, optimizer, pool, kept, 3, 84, 0, THRESHOLD)
+    polished = optimizer.model_copy(update={"palm_polish": 500})  # the search runs without it
+    found = further.searched_grasps(box, polished, pool, kept, 3, 84, 0, THRESHOLD)
     assert started == [1, 2, 3]
     assert [g.start for g in found] == [3] and np.array_equal(found[0].x, grasps[3])
 
