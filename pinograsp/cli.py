@@ -168,9 +168,12 @@ def _grasps_line(r, asked: int) -> str:
         evaluations = sum(int(getattr(g, "search_evaluations", 0)) for g in searched)
         line += (f", {len(searched)} of them searched from the seed stage's other candidates "
                  f"({evaluations} evaluations more)")
-    held = [g.validation["holds"] for g in r.grasps if getattr(g, "validation", None)]
+    held = [bool(g.validation["holds"]) for g in r.grasps if getattr(g, "validation", None)]
     if held:
         line += f"; {sum(held)} hold in all six directions"
+        if any(held) and not held[0]:
+            best = held.index(True)
+            line += f" (the best of them: rank {best + 1}, Q {r.grasps[best].quality:.6g})"
     return line + "; result.json's grasps, grasps.json"
 
 

@@ -136,3 +136,25 @@ def test_a_grasp_that_fails_names_the_fingers_whose_closing_path_sweeps_into_the
     plan["closing_dips_m"]["thumb"] = 0.0003  # below the 0.4 mm named
     assert _closing_note(plan) is None
     assert _closing_note({}) is None and _closing_note(None) is None  # older records
+
+
+def test_the_grasps_line_counts_the_searched_and_the_holding_grasps():
+    """pinograsp run's line for output.grasps: kept of asked, the further grasps searched and
+    their evaluations, how many hold, and the best that holds when the first does not."""
+    from types import SimpleNamespace as G
+
+    from pinograsp.cli import _grasps_line
+
+    grasps = [G(quality=0.32, source="search", validation={"holds": False}),
+              G(quality=0.31, source="grasp_search", search_evaluations=1500,
+                validation={"holds": False}),
+              G(quality=0.30, source="grasp_search", search_evaluations=1200,
+                validation={"holds": True})]
+    line = _grasps_line(G(grasps=grasps), 4)
+    assert line.startswith("  3 of the 4 distinct grasps asked for, 2 of them searched from the "
+                           "seed stage's other candidates (2700 evaluations more); 1 hold")
+    assert "(the best of them: rank 3, Q 0.3)" in line
+    grasps[0].validation = {"holds": True}
+    assert "the best of them" not in _grasps_line(G(grasps=grasps), 4)
+    plain = _grasps_line(G(grasps=[G(quality=0.3, source="search")]), 2)
+    assert plain == "  1 of the 2 distinct grasps asked for; result.json's grasps, grasps.json"
