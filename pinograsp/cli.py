@@ -164,10 +164,11 @@ def _grasps_line(r, asked: int) -> str:
     (:mod:`pinograsp.further_grasps`), and how many hold."""
     searched = [g for g in r.grasps if getattr(g, "source", None) == "grasp_search"]
     line = f"  {len(r.grasps)} of the {asked} distinct grasps asked for"
-    if searched:
-        evaluations = sum(int(getattr(g, "search_evaluations", 0)) for g in searched)
+    searches = int(getattr(r, "grasp_searches", 0) or 0)
+    if searches:
+        evaluations = int(getattr(r, "grasp_search_evaluations", 0))
         line += (f", {len(searched)} of them searched from the seed stage's other candidates "
-                 f"({evaluations} evaluations more)")
+                 f"({searches} searches, {evaluations} evaluations more)")
     held = [bool(g.validation["holds"]) for g in r.grasps if getattr(g, "validation", None)]
     if held:
         line += f"; {sum(held)} hold in all six directions"

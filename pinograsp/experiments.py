@@ -334,7 +334,7 @@ def _run_stages(
             result.status = "interrupted"
         status, stage = result.status, None
         stage_start["final"] = time.perf_counter()
-        final, validation, plan, ranked = seed.result, None, None, None
+        final, validation, plan, ranked, further = seed.result, None, None, None, None
         try:
             evaluated = ev.evaluate(result.x)
             if evaluated.quality >= seed.result.quality:  # always, with an elitist swarm
@@ -346,7 +346,7 @@ def _run_stages(
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
                 if config.output.grasps > 1:
-                    ranked = ranked_grasps(
+                    ranked, further = ranked_grasps(
                         setup, result, archive, config.output.grasps, final, seed.pool
                     )
         except KeyboardInterrupt:  # during the final evaluation, plan or simulation
@@ -359,7 +359,8 @@ def _run_stages(
             "final": {**grasp_record(setup, final), "plan": plan},
             **({"grasps": ranked} if ranked is not None else {}),
             **(
-                {"grasp_search_evaluations": sum(g.get("search_evaluations", 0) for g in ranked)}
+                {"grasp_searches": further.searches,
+                 "grasp_search_evaluations": further.evaluations}
                 if ranked is not None
                 else {}
             ),
@@ -504,7 +505,8 @@ def ranked_grasps(
     evaluated exactly, planned and (when validation is enabled) simulated: the ``grasps`` entry
     of result.json (``output.grasps``). Each entry's ``source`` is ``search`` (the run's
     search) or ``grasp_search`` (with ``search_start``, the pool row, and
-    ``search_evaluations``)."""
+    ``search_evaluations``). Returns (the entries, the further searches'
+    :class:`~pinograsp.further_grasps.FurtherGrasps`)."""
     from .further_grasps import searched_grasps
     from .validation import grasp_from_record, make_validator, plan_record
 
@@ -523,8 +525,9 @@ def ranked_grasps(
         if (grasp := ev.evaluate(x)).feasible
     ]
     threshold = archive.threshold if archive is not None else DistinctArchive.THRESHOLD
-    for found in searched_grasps(ev, config.optimizer, pool, [x for x, _, _ in kept], k,
-                                 config.output.grasp_search, config.seed, threshold):
+    further = searched_grasps(ev, config.optimizer, pool, [x for x, _, _ in kept], k,
+                              config.output.grasp_search, config.seed, threshold)
+    for found in further.grasps:
         kept.append((found.x, ev.evaluate(found.x), {
             "source": "grasp_search", "search_start": found.start,
             "search_evaluations": found.evaluations,
@@ -543,7 +546,7 @@ def ranked_grasps(
             plan = planner.plan(q, palm, points, normals)
         entry["plan"] = plan_record(hand, plan)
         out.append(entry)
-    return sorted(out, key=lambda e: -e["quality"])
+    return sorted(out, key=lambda e: -e["quality"]), further
 
 
 def write_outputs(setup: RunSetup, record: RunRecord | dict, out_dir: Path, history=None) -> list:

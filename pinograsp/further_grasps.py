@@ -44,6 +44,21 @@ class SearchedGrasp:
     evaluations: int
 
 
+@dataclass(frozen=True)
+class FurtherGrasps:
+    """:func:`searched_grasps`' result.
+
+    Attributes:
+        grasps: the grasps kept, in the order found.
+        searches: the searches run (kept or not).
+        evaluations: the exact evaluations of all of them.
+    """
+
+    grasps: list[SearchedGrasp]
+    searches: int
+    evaluations: int
+
+
 def distinct(x: np.ndarray, kept: list[np.ndarray], span: np.ndarray, threshold: float) -> bool:
     """``x`` (n,) differs from each of ``kept`` by more than ``threshold`` of ``span`` (n,) in
     some coordinate (:class:`~pinograsp.archive.DistinctArchive`'s rule)."""
@@ -59,9 +74,9 @@ def searched_grasps(
     budget: int,
     seed: int,
     threshold: float,
-) -> list[SearchedGrasp]:
+) -> FurtherGrasps:
     """The further grasps (module docstring) that bring ``kept`` (the grasps already kept, (n,)
-    each) to ``k``.
+    each) to ``k``, with the searches and evaluations they took.
 
     Args:
         evaluator: the run's evaluator (:class:`~pinograsp.evaluation.GraspEvaluator`).
@@ -75,11 +90,12 @@ def searched_grasps(
         threshold: distinct means more than this fraction of the box apart in some coordinate.
     """
     if pool is None or budget <= 0 or len(kept) >= k:
-        return []
+        return FurtherGrasps([], 0, 0)
     settings = optimizer.model_copy(update={"max_evaluations": int(budget), "palm_polish": 0})
     span = evaluator.upper - evaluator.lower
     kept = [np.asarray(x, float) for x in kept]
     out: list[SearchedGrasp] = []
+    searches = evaluations = 0
     tries = TRIES_PER_GRASP * (k - len(kept))
     for i, start in enumerate(np.asarray(pool, float)):
         if len(kept) >= k or tries == 0:
@@ -97,8 +113,9 @@ def searched_grasps(
             evaluator=evaluator,
         )
         result = run_method(problem, settings, np.random.default_rng([int(seed), 1, i]))
+        searches, evaluations = searches + 1, evaluations + int(result.evaluations)
         x = np.asarray(result.x, float)
         if evaluator.evaluate(x).feasible and distinct(x, kept, span, threshold):
             kept.append(x)
             out.append(SearchedGrasp(x, i, int(result.evaluations)))
-    return out
+    return FurtherGrasps(out, searches, evaluations)

@@ -150,11 +150,13 @@ def test_the_grasps_line_counts_the_searched_and_the_holding_grasps():
                 validation={"holds": False}),
               G(quality=0.30, source="grasp_search", search_evaluations=1200,
                 validation={"holds": True})]
-    line = _grasps_line(G(grasps=grasps), 4)
+    record = G(grasps=grasps, grasp_searches=3, grasp_search_evaluations=4200)
+    line = _grasps_line(record, 4)
     assert line.startswith("  3 of the 4 distinct grasps asked for, 2 of them searched from the "
-                           "seed stage's other candidates (2700 evaluations more); 1 hold")
+                           "seed stage's other candidates (3 searches, 4200 evaluations more); "
+                           "1 hold")
     assert "(the best of them: rank 3, Q 0.3)" in line
     grasps[0].validation = {"holds": True}
-    assert "the best of them" not in _grasps_line(G(grasps=grasps), 4)
+    assert "the best of them" not in _grasps_line(record, 4)
     plain = _grasps_line(G(grasps=[G(quality=0.3, source="search")]), 2)
     assert plain == "  1 of the 2 distinct grasps asked for; result.json's grasps, grasps.json"

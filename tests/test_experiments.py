@@ -516,8 +516,9 @@ def test_missing_grasps_are_searched_from_the_seed_stages_other_candidates(
     extra = [g for g in grasps if g["source"] == "grasp_search"]
     assert len(extra) == 3 - len(plain["grasps"])
     assert all(g["search_evaluations"] == 600 for g in extra)
-    assert searched["grasp_search_evaluations"] == 600 * len(extra)
-    assert plain["grasp_search_evaluations"] == 0
+    assert searched["grasp_searches"] >= len(extra)
+    assert searched["grasp_search_evaluations"] == 600 * searched["grasp_searches"]
+    assert (plain["grasp_searches"], plain["grasp_search_evaluations"]) == (0, 0)
     assert sorted(g["search_start"] for g in extra) == sorted(set(g["search_start"] for g in extra))
     assert [g["x"] for g in grasps if g["source"] == "search"] == [g["x"] for g in plain["grasps"]]
     span = np.array(searched["grasps"][0]["x"]) * 0  # the box, from the run's configuration
@@ -536,8 +537,10 @@ def test_missing_grasps_are_searched_from_the_seed_stages_other_candidates(
                     grasps[a]["quality"], abs=1e-12)
     finally:
         ev.close()
+    searches = searched["grasp_searches"]
     assert (f"3 of the 3 distinct grasps asked for, {len(extra)} of them searched from the seed "
-            f"stage's other candidates ({600 * len(extra)} evaluations more)") in printed
+            f"stage's other candidates ({searches} searches, {600 * searches} evaluations "
+            "more)") in printed
 
 
 @pytest.mark.parametrize("hand", ["allegro_right", "allegro_left"])

@@ -51,8 +51,11 @@ def test_the_searches_bring_the_kept_grasps_to_k_feasible_distinct_and_determini
     box, optimizer, grasps
 ):
     kept, pool = [grasps[0]], grasps[1:]
-    found = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=7, threshold=THRESHOLD)
+    result = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=7,
+                                     threshold=THRESHOLD)
+    found = result.grasps
     assert len(found) == 2 and len(kept) == 1  # the caller's list is left as it was
+    assert (result.searches, result.evaluations) == (2, 168)
     span = box.upper - box.lower
     xs = [grasps[0]]
     for g in found:
@@ -61,17 +64,19 @@ def test_the_searches_bring_the_kept_grasps_to_k_feasible_distinct_and_determini
         assert further.distinct(g.x, xs, span, THRESHOLD)
         xs.append(g.x)
     assert [g.start for g in found] == [0, 1]  # pool rows in order
-    again = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=7, threshold=THRESHOLD)
+    again = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=7,
+                                    threshold=THRESHOLD).grasps
     assert all(np.array_equal(a.x, b.x) for a, b in zip(found, again, strict=True))
-    other = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=8, threshold=THRESHOLD)
+    other = further.searched_grasps(box, optimizer, pool, kept, 3, 84, seed=8,
+                                    threshold=THRESHOLD).grasps
     assert not np.array_equal(found[0].x, other[0].x)  # the run's seed draws the searches
 
 
 def test_nothing_is_searched_without_a_pool_or_a_budget_or_once_k_are_kept(box, optimizer, grasps):
-    kept = [grasps[0]]
-    assert further.searched_grasps(box, optimizer, None, kept, 3, 84, 0, THRESHOLD) == []
-    assert further.searched_grasps(box, optimizer, grasps[1:], kept, 3, 0, 0, THRESHOLD) == []
-    assert further.searched_grasps(box, optimizer, grasps[1:], kept, 1, 84, 0, THRESHOLD) == []
+    kept, none = [grasps[0]], further.FurtherGrasps([], 0, 0)
+    assert further.searched_grasps(box, optimizer, None, kept, 3, 84, 0, THRESHOLD) == none
+    assert further.searched_grasps(box, optimizer, grasps[1:], kept, 3, 0, 0, THRESHOLD) == none
+    assert further.searched_grasps(box, optimizer, grasps[1:], kept, 1, 84, 0, THRESHOLD) == none
 
 
 def test_a_start_near_a_kept_grasp_is_skipped_and_a_result_not_distinct_or_infeasible_is_not_kept(
@@ -98,8 +103,9 @@ def test_a_start_near_a_kept_grasp_is_skipped_and_a_result_not_distinct_or_infea
 
     monkeypatch.setattr(further, "run_method", fake_run)
     polished = optimizer.model_copy(update={"palm_polish": 500})  # the search runs without it
-    found = further.searched_grasps(box, polished, pool, kept, 3, 84, 0, THRESHOLD)
-    assert started == [1, 2, 3]
+    result = further.searched_grasps(box, polished, pool, kept, 3, 84, 0, THRESHOLD)
+    found = result.grasps
+    assert started == [1, 2, 3] and (result.searches, result.evaluations) == (3, 252)
     assert [g.start for g in found] == [3] and np.array_equal(found[0].x, grasps[3])
 
 
@@ -115,5 +121,6 @@ def test_at_most_twice_as_many_searches_as_grasps_missing(box, optimizer, grasps
 
     monkeypatch.setattr(further, "run_method", fake_run)
     pool = np.concatenate([grasps[1:], grasps[1:] + 0.1 * (box.upper - box.lower)])
-    assert further.searched_grasps(box, optimizer, pool, [grasps[0]], 3, 84, 0, THRESHOLD) == []
+    result = further.searched_grasps(box, optimizer, pool, [grasps[0]], 3, 84, 0, THRESHOLD)
+    assert result == further.FurtherGrasps([], 4, 4 * 84)
     assert len(started) == 2 * further.TRIES_PER_GRASP == 4
