@@ -60,6 +60,8 @@ RUNS_COLUMNS = [
     "directions_held",
     "gap_to_best",
     "contact_groups",
+    "grasps_kept",
+    "grasps_holding",
 ]
 
 
@@ -271,6 +273,12 @@ def _row(record: RunRecord, config_dict: dict | None = None) -> dict:
             row["contact_groups"] = groups_label(final.contact_groups)
         except ValueError:  # a record with a zero or non-finite normal: no groups, the row stays
             pass
+    row.update(grasps_kept="", grasps_holding="")
+    if record.grasps is not None:  # output.grasps > 1
+        row["grasps_kept"] = len(record.grasps)
+        held = [g.validation for g in record.grasps if getattr(g, "validation", None)]
+        if held:
+            row["grasps_holding"] = sum(bool(v.get("holds")) for v in held)
     row["gap_to_best"] = ""
     if config_dict is not None and final is not None and final.feasible:
         from .best_known import gap_to_best
@@ -360,6 +368,8 @@ def _dead_worker_row(job: tuple) -> dict:
         "out-of-memory killer or a signal?)",
         "holds": "",
         "directions_held": "",
+        "grasps_kept": "",
+        "grasps_holding": "",
     }
 
 
@@ -546,6 +556,19 @@ def summary_markdown(rows: list[dict]) -> str:
             f"| {hand} | {obj} | {method} | {len(rs)} | {failed} | {ok:.0%} | {holds} | {median} "
             f"| {iqr} | {wall:.1f} | {near} |"
         )
+    kept = [r for r in rows if r.get("grasps_holding", "") != ""]
+    if kept:  # output.grasps > 1, validated
+        out += ["", "| hand | object | method | runs whose final grasp holds | runs with a kept "
+                "grasp that holds | median grasps kept |", "|---|---|---|---|---|---|"]
+        for (hand, obj, method), rs in sorted(groups.items()):
+            ks = [r for r in rs if r.get("grasps_holding", "") != ""]
+            if not ks:
+                continue
+            final_holds = sum(bool(r["holds"]) for r in rs if r.get("holds", "") != "")
+            any_holds = sum(int(r["grasps_holding"]) > 0 for r in ks)
+            median_kept = np.median([int(r["grasps_kept"]) for r in ks])
+            out.append(f"| {hand} | {obj} | {method} | {final_holds}/{len(rs)} | "
+                       f"{any_holds}/{len(rs)} | {median_kept:g} |")
     out += [
         "",
         "holds (sim): final grasps that hold in all six directions of the MuJoCo validation, of",

@@ -424,3 +424,33 @@ def test_a_record_with_a_zero_normal_keeps_its_row_without_groups(local_study):
     data["final"]["contacts"][0]["normal"] = [0.0, 0.0, 0.0]
     row = _row(parse_run_record(data))
     assert row["contact_groups"] == "" and row["final_quality"] == data["final"]["quality"]
+
+
+def test_a_runs_kept_grasps_are_counted_in_its_row_and_the_summary(local_study):
+    """output.grasps > 1: runs.csv counts a run's kept grasps and those that hold; the summary
+    sets the runs whose final grasp holds beside those with any kept grasp that holds."""
+    from pinograsp.record import parse_run_record
+    from pinograsp.studies import _row, summary_markdown
+
+    _, out = local_study
+    path = sorted((out / "runs").iterdir())[0] / "result.json"
+    data = json.loads(path.read_text())
+    assert (_row(parse_run_record(data))["grasps_kept"], _row(parse_run_record(data))[
+        "grasps_holding"]) == ("", "")  # none asked for
+    grasp = {k: data["final"][k] for k in data["final"] if k != "plan"}
+    data["grasps"] = [{**grasp, "validation": {"holds": h, "directions_held": 6 * h}}
+                      for h in (False, True, True)]
+    row = _row(parse_run_record(data))
+    assert (row["grasps_kept"], row["grasps_holding"]) == (3, 2)
+    data["grasps"] = [grasp, grasp]  # not simulated
+    row = _row(parse_run_record(data))
+    assert (row["grasps_kept"], row["grasps_holding"]) == (2, "")
+    base = {"hand": "dlr_hit2", "object": "duck", "method": "cmaes", "final_quality": 0.2,
+            "feasible": True, "wall_time_s": 1.0, "status": "completed"}
+    rows = [{**base, "seed": 0, "holds": False, "grasps_kept": 4, "grasps_holding": 2},
+            {**base, "seed": 1, "holds": True, "grasps_kept": 3, "grasps_holding": 1},
+            {**base, "seed": 2, "holds": False, "grasps_kept": 1, "grasps_holding": 0}]
+    table = _table_rows(summary_markdown(rows), "| hand | object | method | runs whose final")
+    assert table == [["dlr_hit2", "duck", "cmaes", "1/3", "2/3", "3"]]
+    assert "runs whose final" not in summary_markdown(
+        [{**r, "grasps_kept": "", "grasps_holding": ""} for r in rows])
