@@ -24,6 +24,7 @@ from .config import RunConfig
 from .errors import OutputDirError
 from .evaluation import EvaluationResult, GraspEvaluator
 from .files import write_json_atomic, write_text_atomic
+from .further_grasps import FurtherGrasps, searched_grasps
 from .methods import BoxProblem, run_method
 from .optimizers import OptimizationResult
 from .record import RunRecord, RunRecordError, parse_run_record, read_run_record, write_run_record
@@ -345,12 +346,15 @@ def _run_stages(
                     final = fallback
             if status == "completed":  # an interrupted search is not planned or simulated
                 final, validation, plan = validate_final(setup, result, final, archive)
-                if config.output.grasps > 1:
-                    ranked, further = ranked_grasps(
-                        setup, result, archive, config.output.grasps, final, seed.pool
-                    )
         except KeyboardInterrupt:  # during the final evaluation, plan or simulation
             status, stage = "interrupted", "validation"
+        try:
+            if status == "completed" and config.output.grasps > 1:
+                ranked, further = ranked_grasps(
+                    setup, result, archive, config.output.grasps, final, seed.pool
+                )
+        except KeyboardInterrupt:  # the final grasp and its validation are kept
+            status, stage = "interrupted", "grasps"
         record = {
             **base_record,
             "status": status,
@@ -498,7 +502,7 @@ def ranked_grasps(
     k: int,
     final: EvaluationResult | None = None,
     pool: np.ndarray | None = None,
-) -> list[dict]:
+) -> tuple[list[dict], FurtherGrasps]:
     """The run's ``k`` best distinct feasible grasps (its final grasp, else the search's best,
     then the archive's; where those are fewer than ``k``, grasps searched from the seed stage's
     other candidates ``pool``, :mod:`pinograsp.further_grasps`), ranked by quality, each
@@ -507,7 +511,6 @@ def ranked_grasps(
     search) or ``grasp_search`` (with ``search_start``, the pool row, and
     ``search_evaluations``). Returns (the entries, the further searches'
     :class:`~pinograsp.further_grasps.FurtherGrasps`)."""
-    from .further_grasps import searched_grasps
     from .validation import grasp_from_record, make_validator, plan_record
 
     config, hand = setup.config, setup.hand

@@ -420,6 +420,23 @@ def test_ctrl_c_during_the_validation(tmp_path, monkeypatch):
     assert r["final"]["feasible"] and "validation" not in r
 
 
+def test_ctrl_c_during_the_further_grasps_keeps_the_final_grasp_and_its_validation(
+    tmp_path, monkeypatch
+):
+    import pinograsp.experiments as experiments
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiments, "searched_grasps", interrupted)
+    out = tmp_path / "run"
+    assert _short_paper_run(out, FAST_SET, "output.grasps=3") == 130
+    r = json.loads((out / "result.json").read_text())
+    assert (r["status"], r["stage"]) == ("interrupted", "grasps")
+    assert r["final"]["feasible"] and r["final"]["plan"] and "holds" in r["validation"]
+    assert "grasps" not in r and (out / "validation.json").is_file()
+
+
 def test_mesh_repairs_are_recorded_in_the_result(tmp_path):
     """The parallelepiped with every other face flipped: the run's result.json lists the repair."""
     box = load_object("parallelepiped")
