@@ -44,3 +44,19 @@ def test_every_registry_named_in_the_doors_table_exists():
         "pso", "pswarm", "hybrid", "pswarm_hybrid", "memetic", "cmaes", "cmaes_hybrid", "cmaes_race"
     } == set(METHODS)
     assert {"figures", "json", "glb", "obj"} == set(WRITERS)
+
+
+def test_every_module_is_named_in_the_layers_table():
+    """Each module and subpackage of pinograsp is in one layer of the table (or in the line
+    after it: the drawing modules and resources), and the table names no module that is gone."""
+    package = DOC.parents[1] / "pinograsp"
+    text = DOC.read_text()
+    table = text[text.index("## The layers, bottom up"):text.index("## The doors")]
+    named = set(re.findall(r"`([a-z_0-9]+)/?`", table))
+    modules = {p.stem for p in package.glob("*.py") if p.stem not in ("__init__", "__main__")}
+    packages = {p.name for p in package.iterdir() if (p / "__init__.py").is_file()}
+    missing = sorted((modules | packages) - named)
+    assert not missing, f"docs/architecture.md's layers do not name: {', '.join(missing)}"
+    rows = [line for line in table.splitlines() if line.startswith("| ") and "`" in line]
+    listed = {m for row in rows for m in re.findall(r"`([a-z_0-9]+)/?`", row.split("|")[2])}
+    assert not listed - modules - packages, "the layers table names modules that do not exist"
