@@ -4,7 +4,9 @@
 # (pinograsp/further_grasps.py). The final grasps are the default's, bit for bit; what this
 # measures is how often one of a run's kept grasps holds when its final grasp does not:
 #   pinograsp study configs/study_grasps4.yaml --out runs/study_grasps4
-# Results: docs/best_known.md ("Session 23"), docs/study_grasps4_runs.csv.
+# Results: docs/best_known.md ("Session 23"), docs/study_grasps4_duck_runs.csv and
+# docs/study_grasps4_box_runs.csv: the finals the default's bit for bit (18/20 hold on each
+# object), a kept grasp that holds in 20/20 runs on each.
 name: study_grasps4
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
