@@ -2,19 +2,19 @@
 
 A run's search keeps the best distinct feasible grasps it evaluated
 (:class:`~pinograsp.archive.DistinctArchive`), but the default's small first step keeps it around
-one grasp: seed 0 of ``configs/default.yaml`` on the box asked for four grasps kept one
-(``README.md``). When the archive holds fewer than ``output.grasps``, each missing grasp is
-searched here: the run's search method, on ``output.grasp_search`` exact evaluations of its own
-(palm polish off), from the next of the contacts-first seed stage's other candidates (one per
-contact set and finger assignment other than the start's, best-scored first:
-:attr:`pinograsp.seed.SeedResult.pool`). A search's best grasp is kept when it is feasible and
-distinct from every grasp kept before it (the archive's threshold); otherwise the next candidate
-is tried, until ``k`` are kept, the candidates run out, or twice as many searches as grasps were
-missing have run (:data:`TRIES_PER_GRASP`: a seed stage whose other candidates are far from
-feasible does not spend ``grasp_search`` evaluations on every one of them). A candidate within
-the threshold of a grasp already kept is passed over without a search. The run's own search, budget and final
-grasp do not change: these searches start after it, with random generators of their own
-(deterministic under the run's seed).
+one grasp: seed 0 of ``configs/default.yaml`` on the box, asked for four grasps, kept one before
+this module (``docs/best_known.md``, "Session 23"). When the archive holds fewer than
+``output.grasps``, each missing grasp is searched here: the run's search method, on
+``output.grasp_search`` exact evaluations of its own (palm polish off), from the next of the
+contacts-first seed stage's other candidates (one per contact set and finger assignment other
+than the start's, best-scored first: :attr:`pinograsp.seed.SeedResult.pool`). A search's best
+grasp is kept when it is feasible and distinct from every grasp kept before it (the archive's
+threshold); otherwise the next candidate is tried, until ``k`` are kept, the candidates run out,
+or twice as many searches as grasps were missing have run (:data:`TRIES_PER_GRASP`: a seed stage
+whose other candidates are far from feasible does not spend ``grasp_search`` evaluations on
+every one of them). A candidate within the threshold of a grasp already kept is passed over
+without a search. The run's own search, budget and final grasp do not change: these searches
+start after it, with random generators of their own (deterministic under the run's seed).
 """
 
 from __future__ import annotations
