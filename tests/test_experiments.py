@@ -685,6 +685,13 @@ def test_cmaes_race_splits_the_budget_and_gives_the_rest_to_the_leader(tmp_path)
     assert info["search_evaluations"][other] == share
     assert info["search_evaluations"][leader] == left - share
     assert info["first_phase_best"][leader] == max(info["first_phase_best"])
+    # each search's best when both had their share (not the leader's best at the end)
+    with (tmp_path / "r0" / "history.csv").open() as fh:
+        history = [(int(row["evaluations"]), float(row["best_quality"]))
+                   for row in csv.DictReader(fh)]
+    race_end = info["seed_evaluations"][0] + 2 * share
+    at_race_end = max(q for n, q in history if n <= race_end)
+    assert info["first_phase_best"][leader] == pytest.approx(at_race_end, abs=1e-9)
     assert r["final"]["quality"] >= r["initial"]["quality"]
     assert results[1]["final"]["x"] == r["final"]["x"]
     assert results[1]["optimizer_info"] == info

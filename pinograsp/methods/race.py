@@ -77,6 +77,7 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
     seed_evaluations = []
     status = "completed"
     searches: list[CmaesSearch] = []
+    first_phase: list[float] = []
     try:
         while len(starts) < settings.race_starts:
             found = find_seed_grasp(problem.evaluator, rng)
@@ -93,7 +94,7 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
         searches = [
             CmaesSearch(inner, settings, rng, left, "cmaes_race", start=x) for x in starts
         ]
-        leader = race(searches, int(settings.race_share * left) // len(starts), left, [])
+        leader = race(searches, int(settings.race_share * left) // len(starts), left, first_phase)
     except KeyboardInterrupt:
         status = "interrupted"
         leader = None
@@ -111,7 +112,7 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
         info={
             "starts": len(starts),
             "seed_evaluations": seed_evaluations,
-            "first_phase_best": [float(s.best_q) for s in searches],
+            "first_phase_best": first_phase,
             "leader": leader,
             "search_evaluations": [int(s.evaluations) for s in searches],
         },
