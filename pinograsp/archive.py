@@ -11,6 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 
+def distinct(x: np.ndarray, kept: list[np.ndarray], span: np.ndarray, threshold: float) -> bool:
+    """``x`` (n,) differs from each of ``kept`` by more than ``threshold`` of ``span`` (n,) in
+    some coordinate: the archive's rule, also for the validation's candidates and the further
+    grasps (:mod:`pinograsp.further_grasps`)."""
+    return all(np.abs((x - y) / span).max() > threshold for y in kept)
+
+
 class DistinctArchive:
     """Best distinct feasible candidates seen.
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .archive import DistinctArchive
+from .archive import DistinctArchive, distinct
 from .config import RunConfig
 from .errors import OutputDirError
 from .evaluation import EvaluationResult, GraspEvaluator
@@ -440,7 +440,7 @@ def _distinct_candidates(
     for x, _ in archive.best() if archive is not None else []:
         if len(chosen) >= k:
             break
-        if all(np.abs((x - y) / (ev.upper - ev.lower)).max() > archive.threshold for y in chosen):
+        if distinct(x, chosen, ev.upper - ev.lower, archive.threshold):
             chosen.append(x)
     return chosen
 
@@ -531,7 +531,7 @@ def ranked_grasps(
     further = searched_grasps(ev, config.optimizer, pool, [x for x, _, _ in kept], k,
                               config.output.grasp_search, config.seed, threshold)
     for found in further.grasps:
-        kept.append((found.x, ev.evaluate(found.x), {
+        kept.append((found.x, found.result, {
             "source": "grasp_search", "search_start": found.start,
             "search_evaluations": found.evaluations,
         }))

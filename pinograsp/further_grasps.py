@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .archive import distinct
+from .evaluation import EvaluationResult
 from .methods import BoxProblem, run_method
 
 #: searches at most per missing grasp
@@ -35,11 +37,13 @@ class SearchedGrasp:
 
     Attributes:
         x: (n,) its candidate vector.
+        result: its exact evaluation (feasible).
         start: the index of the pool candidate its search started from.
         evaluations: the exact evaluations its search spent.
     """
 
     x: np.ndarray
+    result: EvaluationResult
     start: int
     evaluations: int
 
@@ -57,12 +61,6 @@ class FurtherGrasps:
     grasps: list[SearchedGrasp]
     searches: int
     evaluations: int
-
-
-def distinct(x: np.ndarray, kept: list[np.ndarray], span: np.ndarray, threshold: float) -> bool:
-    """``x`` (n,) differs from each of ``kept`` by more than ``threshold`` of ``span`` (n,) in
-    some coordinate (:class:`~pinograsp.archive.DistinctArchive`'s rule)."""
-    return all(np.abs((x - y) / span).max() > threshold for y in kept)
 
 
 def searched_grasps(
@@ -115,7 +113,8 @@ def searched_grasps(
         result = run_method(problem, settings, np.random.default_rng([int(seed), 1, i]))
         searches, evaluations = searches + 1, evaluations + int(result.evaluations)
         x = np.asarray(result.x, float)
-        if evaluator.evaluate(x).feasible and distinct(x, kept, span, threshold):
+        grasp = evaluator.evaluate(x)
+        if grasp.feasible and distinct(x, kept, span, threshold):
             kept.append(x)
-            out.append(SearchedGrasp(x, i, int(result.evaluations)))
+            out.append(SearchedGrasp(x, grasp, i, int(result.evaluations)))
     return FurtherGrasps(out, searches, evaluations)

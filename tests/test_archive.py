@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pinograsp.archive import DistinctArchive
+from pinograsp.archive import DistinctArchive, distinct
 
 
 def test_keeps_the_best_distinct_feasible_candidates():
@@ -23,3 +23,12 @@ def test_keeps_the_best_distinct_feasible_candidates():
     # entries stay pairwise distinct
     xs = np.array([b[0] for b in a.best()])
     assert np.abs(xs[0] - xs[1]).max() > 0.1
+
+
+def test_distinct_is_more_than_the_threshold_of_the_box_in_some_coordinate():
+    span = np.array([1.0, 10.0])
+    kept = [np.zeros(2)]
+    assert not distinct(np.array([0.02, 0.2]), kept, span, 0.02)  # on the threshold
+    assert distinct(np.array([0.021, 0.0]), kept, span, 0.02)
+    assert distinct(np.array([0.0, 0.21]), kept, span, 0.02)
+    assert distinct(np.array([5.0, 5.0]), [], span, 0.02)

@@ -38,15 +38,6 @@ def grasps(box):
     raise AssertionError("too few distinct feasible approach seed grasps for the tests")
 
 
-def test_distinct_is_more_than_the_threshold_of_the_box_in_some_coordinate():
-    span = np.array([1.0, 10.0])
-    kept = [np.zeros(2)]
-    assert not further.distinct(np.array([0.02, 0.2]), kept, span, 0.02)  # on the threshold
-    assert further.distinct(np.array([0.021, 0.0]), kept, span, 0.02)
-    assert further.distinct(np.array([0.0, 0.21]), kept, span, 0.02)
-    assert further.distinct(np.array([5.0, 5.0]), [], span, 0.02)
-
-
 def test_the_searches_bring_the_kept_grasps_to_k_feasible_distinct_and_deterministic(
     box, optimizer, grasps
 ):
