@@ -17,7 +17,10 @@ apart (``docs/best_known.md``, "Session 24").
 - ``run`` (default): the run's own, drawn from ``numpy.random.default_rng(seed)`` as a run
   draws it (the approach seed, then every set fitted together); each search continues the
   run's random stream from where the seed stage left it, so the search from the candidate the
-  run chooses is the run's own search, bit for bit.
+  run chooses is the run's own search, bit for bit, unless the run's search falls back on its
+  start's alternatives (an infeasible start not repaired within ``optimizer.fallback_after``
+  evaluations) or the run starts from its approach seed: here each set's search has its one
+  start.
 - ``hand_free``: the hand-free search alone from ``default_rng(seed)`` (no approach seed first,
   so other sets), ``--sets`` of its polished sets each fitted alone (``default_rng([seed, j])``
   for set j), each search from ``default_rng(seed)``. Another draw of the same procedure: more
