@@ -356,6 +356,12 @@ class SeedGraspConfig(ConfigSection):
         "rival start when it differs: the cmaes search races the two (optimizer.race_share) "
         "and gives the better the rest of the budget"
     )
+    rival_sets: int = Field(
+        SEED_DEFAULTS["rival_sets"], ge=0, description="contacts_first: the best-scored "
+        "candidates of this many other contact sets (the sharpest first) are rival starts: the "
+        "cmaes search races them with the start (optimizer.race_share split equally) and gives "
+        "the best the rest of the budget; 0: none"
+    )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
         "largest total violation of an infeasible best candidate that is still the start (the "
@@ -392,6 +398,17 @@ class SeedGraspConfig(ConfigSection):
             raise ValueError(
                 f"seed_grasp.rival is a contacts_first start's rival; method {self.method} has "
                 "none (set seed_grasp.method: contacts_first or rival: false)"
+            )
+        if self.rival_sets and self.method != "contacts_first":
+            raise ValueError(
+                f"seed_grasp.rival_sets races a contacts_first start's other contact sets; "
+                f"method {self.method} has none (set seed_grasp.method: contacts_first or "
+                "rival_sets: 0)"
+            )
+        if self.rival_sets and self.rival:
+            raise ValueError(
+                "seed_grasp.rival and rival_sets both choose the rival starts: set one of them "
+                "(rival: false or rival_sets: 0)"
             )
         if self.near_valid and self.near_feasible is None:
             raise ValueError(
@@ -565,9 +582,11 @@ class RunConfig(ConfigSection):
                 check_refinable(self.objective.build())
             except PinograspError as exc:
                 raise ValueError(str(exc)) from exc
-        if self.seed_grasp.rival and self.optimizer.method != "cmaes":
+        racing = "rival" if self.seed_grasp.rival else "rival_sets" if (
+            self.seed_grasp.rival_sets) else None
+        if racing and self.optimizer.method != "cmaes":
             raise ValueError(
-                f"seed_grasp.rival needs optimizer.method cmaes, which races the two starts; "
+                f"seed_grasp.{racing} needs optimizer.method cmaes, which races the starts; "
                 f"{self.optimizer.method} would ignore the rival"
             )
         if self.output.grasps > 1 and self.output.grasp_search > 0:
@@ -583,9 +602,9 @@ class RunConfig(ConfigSection):
                     f"output.grasp_search = {self.output.grasp_search} is too small for the "
                     f"further grasps' searches: {exc}"
                 ) from exc
-        if self.seed_grasp.rival and self.optimizer.palm_polish > 0:
+        if racing and self.optimizer.palm_polish > 0:
             raise ValueError(
-                "seed_grasp.rival with optimizer.palm_polish is not built: the race of the two "
+                f"seed_grasp.{racing} with optimizer.palm_polish is not built: the race of the "
                 "starts does not polish its leader (set one of them off)"
             )
         return self

@@ -83,6 +83,10 @@ SEED_DEFAULTS = {
     # start is the best-scored candidate, else the best-scored) is a rival start, raced by the
     # search (pinograsp.methods.cmaes) when it differs
     "rival": False,
+    # contacts_first: the best-scored candidates of this many other contact sets (the sharpest
+    # first) are rival starts, raced by the search with the start (docs/best_known.md,
+    # "Session 24"; 0: none)
+    "rival_sets": 0,
 }
 
 #: near_feasible: sets whose epsilons differ by less than this (relative) count as one set
@@ -123,7 +127,8 @@ class SeedResult:
     fallback: np.ndarray | None = None  # census: the feasible approach seed, if x finds nothing
     #: (k, n) contacts_first: further starts to try, in order, before the fallback
     alternatives: np.ndarray | None = None
-    #: (n,) contacts_first with ``rival``: a second start the search races against the first
+    #: (n,) contacts_first with ``rival``: a second start the search races against the first;
+    #: (k, n) with ``rival_sets``: k further starts raced against it
     rival: np.ndarray | None = None
     #: (m, n) contacts_first: one candidate of every contact set and finger assignment other
     #: than the start's, best-scored first: where a run searches the further distinct grasps
@@ -222,6 +227,7 @@ def find_seed_grasp(
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
     near_valid: bool = SEED_DEFAULTS["near_valid"],
     rival: bool = SEED_DEFAULTS["rival"],
+    rival_sets: int = SEED_DEFAULTS["rival_sets"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -264,6 +270,8 @@ def find_seed_grasp(
             geometric check and fails only the squeeze or force closure counts as near.
         rival: ``contacts_first``: also return the start the other rule would choose, when it
             differs (:func:`contacts_first_seed_grasp`).
+        rival_sets: ``contacts_first``: also return the best-scored candidates of this many
+            other contact sets (:func:`contacts_first_seed_grasp`).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -277,6 +285,7 @@ def find_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
             hand_free, fit, near_feasible, near_valid=near_valid, rival=rival,
+            rival_sets=rival_sets,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -392,6 +401,7 @@ def contacts_first_seed_grasp(
     near_feasible: float | None = SEED_DEFAULTS["near_feasible"],
     near_valid: bool = SEED_DEFAULTS["near_valid"],
     rival: bool = SEED_DEFAULTS["rival"],
+    rival_sets: int = SEED_DEFAULTS["rival_sets"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -430,6 +440,12 @@ def contacts_first_seed_grasp(
     differs from the start: the two rules win and lose on different duck seeds, and the better
     start after part of the budget is the better at the end (``docs/best_known.md``,
     "Session 22"), so the search races them (:mod:`pinograsp.methods.cmaes`).
+
+    With ``rival_sets`` k, the rivals (k', n) are the best-scored candidates of the k sharpest
+    contact sets (by hand-free epsilon) other than the start's, sharpest first (k' <= k: fewer
+    where the run fitted fewer sets; None when there is no other set): a run's outcome is set
+    by the contact set its search starts from, and the run's start is not of the best one in
+    half of the duck's seeds and 3 of the box's 20 (``docs/best_known.md``, "Session 24").
     """
     from .contacts_first import contacts_first_candidates
 
@@ -453,6 +469,8 @@ def contacts_first_seed_grasp(
             candidates, batch, 0.0, True, best_scored
         )
     rival_x = X[other] if other is not None and other != k else None
+    if rival_sets:
+        rival_x = _other_sets(candidates, batch.quality, k, rival_sets)
     result = evaluator.evaluate(X[k])
     evaluations = approach.evaluations + len(X) + 1
     if (result.feasible and result.quality > approach.result.quality) or (
@@ -470,6 +488,18 @@ def contacts_first_seed_grasp(
         )
     return SeedResult(approach.x, approach.result, evaluations, approach.poses_tried,
                       pool=_alternatives(candidates, batch.quality, None, len(candidates)))
+
+
+def _other_sets(candidates, quality: np.ndarray, k: int, count: int) -> np.ndarray | None:
+    """(m, n) the best-scored candidate of each of the ``count`` sharpest contact sets other
+    than candidate ``k``'s, sharpest first (None: no other set)."""
+    rows = []
+    for eps in sorted({c.epsilon for c in candidates} - {candidates[k].epsilon}, reverse=True):
+        group = [i for i, c in enumerate(candidates) if c.epsilon == eps]
+        rows.append(max(group, key=lambda i: quality[i]))
+        if len(rows) == count:
+            break
+    return np.stack([candidates[i].x for i in rows]) if rows else None
 
 
 def _strongest_set_start(

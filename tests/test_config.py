@@ -170,3 +170,20 @@ def test_the_further_grasps_budget_must_hold_the_runs_search():
         c = validate_run_config({"output": output, "optimizer": {"method": "cmaes"}})
         assert c.output.grasp_search == output["grasp_search"]
     assert validate_run_config({}).output.grasp_search == 1500
+
+
+def test_rival_sets_need_contacts_first_and_cmaes_without_polish_and_no_rival():
+    first = {"method": "contacts_first", "rival_sets": 3}
+    with pytest.raises(ConfigError, match="seed_grasp.rival_sets races a contacts_first"):
+        validate_run_config({"seed_grasp": {"method": "approach", "rival_sets": 3}})
+    with pytest.raises(ConfigError, match="seed_grasp.rival and rival_sets both"):
+        validate_run_config({"seed_grasp": {**first, "rival": True}})
+    with pytest.raises(ConfigError, match="seed_grasp.rival_sets needs optimizer.method cmaes"):
+        validate_run_config({"seed_grasp": first, "optimizer": {"method": "pso"}})
+    with pytest.raises(ConfigError, match="rival_sets with optimizer.palm_polish is not built"):
+        validate_run_config({"seed_grasp": first,
+                             "optimizer": {"method": "cmaes", "palm_polish": 500}})
+    with pytest.raises(ConfigError, match="rival_sets"):
+        validate_run_config({"seed_grasp": {**first, "rival_sets": -1}})
+    c = validate_run_config({"seed_grasp": first, "optimizer": {"method": "cmaes"}})
+    assert c.seed_grasp.rival_sets == 3

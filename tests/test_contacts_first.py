@@ -356,3 +356,31 @@ def test_a_pull_onto_a_disc_charts_removed_face_keeps_the_set_as_found(dlr, box)
         np.testing.assert_allclose(everywhere.points, np.tile(centre, (5, 1)), atol=1e-9)
     finally:
         disc.close()
+
+
+def test_rival_sets_are_the_other_sets_best_scored_candidates_sharpest_first(box, monkeypatch):
+    """rival_sets k: the best-scored candidate of each of the k sharpest contact sets other than
+    the start's, sharpest first; none with 0, fewer where fewer sets were fitted."""
+    import pinograsp.contacts_first as cf
+
+    approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
+    rng = np.random.default_rng(11)
+    X = approach.x + rng.normal(0, 1e-3, (8, len(approach.x))) * (box.upper - box.lower)
+    X = np.clip(X, box.lower, box.upper)
+    q = box.evaluate_batch(X).quality
+    epsilons = [0.30, 0.30, 0.25, 0.25, 0.40, 0.40, 0.20, 0.20]  # four sets of two
+    cands = [ContactsFirstCandidate(X[i], e, 0.0, (0, 1, 2, 3, 4)) for i, e in enumerate(epsilons)]
+    monkeypatch.setattr(cf, "contacts_first_candidates", lambda *a, **k: cands)
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, rival_sets=2)
+    start = int(np.argmax(q))
+    assert np.array_equal(seed.x, X[start])  # the best-scored candidate, not the approach seed
+
+    def best(eps):
+        rows = [i for i, e in enumerate(epsilons) if e == eps]
+        return max(rows, key=lambda i: q[i])
+
+    others = sorted(set(epsilons) - {epsilons[start]}, reverse=True)
+    np.testing.assert_array_equal(seed.rival, X[[best(e) for e in others[:2]]])
+    every = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, rival_sets=5)
+    np.testing.assert_array_equal(every.rival, X[[best(e) for e in others]])  # the 3 others
+    assert contacts_first_seed_grasp(box, np.random.default_rng(5), 600).rival is None

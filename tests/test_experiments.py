@@ -763,17 +763,19 @@ def test_the_census_is_bounded_by_the_grasp_centred_palm_cube(tmp_path, monkeypa
     assert seen == {"census_poses": 50, "max_palm_offset": bound}
 
 
-@pytest.mark.parametrize("coordinates, bound", [("grasp_centre", 0.07), ("object", None)])
+@pytest.mark.parametrize("coordinates, bound, racing", [
+    ("grasp_centre", 0.07, ("seed_grasp.rival=true", True, 0)),
+    ("object", None, ("seed_grasp.rival_sets=3", False, 3))])
 def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch, coordinates,
-                                                          bound):
+                                                          bound, racing):
     import pinograsp.seed as seed_module
 
     seen = {}
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit, near_feasible, near_valid, rival):
-        seen.update(valid=near_valid, rival=rival, contact_sets=contact_sets, assignments=assignments,
+            hand_free, fit, near_feasible, near_valid, rival, rival_sets):
+        seen.update(valid=near_valid, rival=rival, rival_sets=rival_sets, contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
                     fit=fit_evaluations, repairable=repairable_violation,
                     alternatives=alternatives, search=hand_free, fitting=fit, near=near_feasible)
@@ -791,7 +793,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
                    "seed_grasp.fit_mirrors=false", "seed_grasp.fit_mirror_climb=66",
                    "seed_grasp.near_feasible=0.0003", "seed_grasp.near_valid=true",
-                   "seed_grasp.rival=true",
+                   racing[0],
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
@@ -800,7 +802,8 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                                 "sigma": 0.02, "patches": 30.0, "polished": 7},
                     "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True,
                                 "mirrors": False, "mirror_climb": 66},
-                    "near": 0.0003, "valid": True, "rival": True}
+                    "near": 0.0003, "valid": True, "rival": racing[1],
+                    "rival_sets": racing[2]}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,

@@ -106,3 +106,23 @@ def test_a_rival_with_palm_polish_is_refused():
                          seeds=np.array([LOW]), rival=np.array(HIGH))
     with pytest.raises(PinograspError, match="rival start and optimizer.palm_polish"):
         run_method(problem, settings, np.random.default_rng(0))
+
+
+def test_every_rival_gets_an_equal_share_and_the_best_gets_the_rest():
+    """Two rivals ((2, n), seed_grasp.rival_sets): three searches of int(0.6 * 1000) // 3
+    evaluations each, then the best (the second rival's, on the high peak) to the end."""
+    calls = []
+
+    def f(X):
+        calls.append(len(X))
+        return two_peaks(X)
+
+    problem = BoxProblem(-np.ones(2), np.ones(2), f, budget=1000, seeds=np.array([LOW + 0.05]),
+                         rival=np.array([LOW - 0.05, HIGH + 0.05]))
+    r = run_method(problem, SETTINGS, np.random.default_rng(0))
+    race = r.info["race"]
+    share = int(0.6 * 1000) // 3
+    assert race["leader"] == 2 and len(race["first_phase_best"]) == 3
+    assert race["search_evaluations"] == [share, share, 1000 - 2 * share]
+    assert sum(calls) == r.evaluations == 1000
+    np.testing.assert_allclose(r.x, HIGH, atol=1e-3)

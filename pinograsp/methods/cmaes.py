@@ -28,8 +28,8 @@ instead (:class:`~pinograsp.surface_patches.PatchKeeper`; ``cma`` is told the as
 the kept candidate's score). On the box the best contacts sit on its edges
 (``docs/evaluation.md``, "Contacts kept on their patches").
 
-With a rival start (``seed_grasp.rival``, ``problem.rival``) the search from the seeds and the
-search from the rival are raced (:func:`pinograsp.methods.race.rival_race`).
+With rival starts (``seed_grasp.rival`` or ``rival_sets``, ``problem.rival``) the search from
+the seeds and the searches from the rivals are raced (:func:`pinograsp.methods.race.rival_race`).
 
 ``optimizer.palm_polish`` (0, off, by default): the last that many evaluations search the palm
 pose of the best feasible grasp alone, its contacts kept (:mod:`pinograsp.methods.palm_polish`;

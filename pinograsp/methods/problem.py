@@ -21,7 +21,8 @@ class BoxProblem:
             their refinements' re-scorings, :func:`pinograsp.methods.reserved_evaluations`).
         seeds: (s, n) starting candidates (the seed grasp), or None.
         rival: (n,) a second start that ``cmaes`` races against the first
-            (``seed_grasp.rival``), or None.
+            (``seed_grasp.rival``), (k, n) k further starts (``seed_grasp.rival_sets``), or
+            None.
         label: text before the progress bar.
         on_iteration: called with the :class:`~pinograsp.optimizers.OptimizationResult` so far
             after every iteration (checkpoints).

@@ -10,9 +10,10 @@ budget left, and then advances the one with the best grasp so far, with its adap
 covariance, to the end of the budget.
 
 :func:`rival_race` is ``cmaes`` with a rival start (``seed_grasp.rival``: the contacts-first
-start the other rule chooses): the search from the run's seeds (its alternatives and fallback
-kept) and the search from the rival get half of ``race_share`` of the budget each, and the better
-then the rest. Both deterministic under the run's seed.
+start the other rule chooses; or ``seed_grasp.rival_sets``: the best-scored candidates of other
+contact sets): the search from the run's seeds (its alternatives and fallback kept) and the
+search from each rival get an equal part of ``race_share`` of the budget, and the best then the
+rest. Both deterministic under the run's seed.
 """
 
 from __future__ import annotations
@@ -120,15 +121,17 @@ def cmaes_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
 
 
 def rival_race(problem: BoxProblem, settings, rng: np.random.Generator) -> OptimizationResult:
-    """``cmaes`` from the problem's seeds raced against ``cmaes`` from ``problem.rival``.
+    """``cmaes`` from the problem's seeds raced against ``cmaes`` from each of
+    ``problem.rival``'s starts ((n,): one rival; (k, n): k).
 
-    Each search gets ``int(race_share * budget) // 2`` evaluations (the seeds' search first,
-    its fallbacks as in a plain ``cmaes`` run; the rival's without fallbacks, its palm repaired
-    first as any infeasible start's); the one with the better grasp then (the seeds' on a tie)
-    goes on, its step size and covariance kept, to the end of the budget. The result is the
-    leader's (its kept candidates, restarts, repairs) with the race's evaluations, history and
-    best, and ``info["race"]``: each search's best after its share, its evaluations, and the
-    leader (0: the seeds', 1: the rival's; None if interrupted before the race ended).
+    Each of the 1 + k searches gets ``int(race_share * budget) // (1 + k)`` evaluations (the
+    seeds' search first, its fallbacks as in a plain ``cmaes`` run; then each rival's in order,
+    without fallbacks, its palm repaired first as any infeasible start's); the one with the best
+    grasp then (the first on a tie) goes on, its step size and covariance kept, to the end of
+    the budget. The result is the leader's (its kept candidates, restarts, repairs) with the
+    race's evaluations, history and best, and ``info["race"]``: each search's best after its
+    share, its evaluations, and the leader (0: the seeds', i: the i-th rival's; None if
+    interrupted before the race ended).
     """
     if problem.rival is None:
         raise PinograspError("rival_race needs a problem with a rival start")
@@ -148,11 +151,12 @@ def rival_race(problem: BoxProblem, settings, rng: np.random.Generator) -> Optim
     inner = replace(
         problem, objective=counted, on_iteration=None if problem.on_iteration is None else report
     )
-    searches = [
-        CmaesSearch(inner, settings, rng, problem.budget, "cmaes"),
-        CmaesSearch(inner, settings, rng, problem.budget, "cmaes", start=problem.rival),
+    rivals = np.atleast_2d(np.asarray(problem.rival, float))
+    searches = [CmaesSearch(inner, settings, rng, problem.budget, "cmaes")] + [
+        CmaesSearch(inner, settings, rng, problem.budget, "cmaes", start=rival)
+        for rival in rivals
     ]
-    share = int(settings.race_share * problem.budget) // 2
+    share = int(settings.race_share * problem.budget) // len(searches)
     first_phase, leader, status = [], None, "completed"
     try:
         leader = race(searches, share, problem.budget, first_phase)
