@@ -90,6 +90,7 @@ def contacts_first_candidates(
     hand_free_evaluations: int = SEED_DEFAULTS["hand_free_evaluations"],
     hand_free: dict | None = None,
     fit: dict | None = None,
+    found: list[ContactSet] | None = None,
 ) -> list[ContactsFirstCandidate]:
     """The contacts-first candidates (module docstring), lowest fit cost first.
 
@@ -114,6 +115,8 @@ def contacts_first_candidates(
             ``prefit_evaluations``, ``tips`` (:class:`~pinograsp.palm_fit.PalmFitter`), ``mirrors``,
             ``mirror_climb`` (:mod:`pinograsp.mirrors`); by
             default :data:`pinograsp.seed.SEED_DEFAULTS`' ``fit_*``.
+        found: the contact sets to fit (None: the hand-free search's ``sets`` best, drawn
+            from ``rng`` first).
     """
     hand = evaluator.hand
     if hand.ik_kind != "dlr_analytic":
@@ -126,11 +129,14 @@ def contacts_first_candidates(
     fitter = palm_fitter(evaluator, max_palm_offset, tips=bool(fitting["tips"]))
     out = []
     search = _with_defaults("hand_free", HAND_FREE_SETTINGS, hand_free)
-    for found in best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
-                                   **search):
-        if found.epsilon <= 0:
+    if found is None:
+        found = best_contact_sets(evaluator, rng, sets, evaluations=hand_free_evaluations,
+                                  **search)
+    for contact_set in found:
+        if contact_set.epsilon <= 0:
             continue
-        variants = [found, *_mirrored(evaluator, found, rng, fitting, search["patches"])]
+        variants = [contact_set,
+                    *_mirrored(evaluator, contact_set, rng, fitting, search["patches"])]
         fitted: list[ContactSet] = []
         for pull in pulls:
             contact_sets = [pulled(evaluator, variant, pull) for variant in variants]

@@ -490,15 +490,21 @@ def contacts_first_seed_grasp(
                       pool=_alternatives(candidates, batch.quality, None, len(candidates)))
 
 
+def best_of_each_set(candidates, quality: np.ndarray) -> list[int]:
+    """The index of the best-scored candidate (``quality`` (N,)) of each contact set, the
+    sharpest set first; a set is its hand-free epsilon, as for :func:`_alternatives` (a mirror
+    image, whose epsilon differs in its last digits, is a set of its own)."""
+    return [
+        max((i for i, c in enumerate(candidates) if c.epsilon == eps), key=lambda i: quality[i])
+        for eps in sorted({c.epsilon for c in candidates}, reverse=True)
+    ]
+
+
 def _other_sets(candidates, quality: np.ndarray, k: int, count: int) -> np.ndarray | None:
     """(m, n) the best-scored candidate of each of the ``count`` sharpest contact sets other
     than candidate ``k``'s, sharpest first (None: no other set)."""
-    rows = []
-    for eps in sorted({c.epsilon for c in candidates} - {candidates[k].epsilon}, reverse=True):
-        group = [i for i, c in enumerate(candidates) if c.epsilon == eps]
-        rows.append(max(group, key=lambda i: quality[i]))
-        if len(rows) == count:
-            break
+    rows = [i for i in best_of_each_set(candidates, quality)
+            if candidates[i].epsilon != candidates[k].epsilon][:count]
     return np.stack([candidates[i].x for i in rows]) if rows else None
 
 

@@ -48,7 +48,13 @@ def set_starts(evaluator, config, seed: int, sets: int, draw: str):
     """Per contact set (sharpest first, at most ``sets``): (hand-free epsilon, the best-scored
     candidate vector (n,), its Q, the search's random generator)."""
     from pinograsp.contacts_first import contacts_first_candidates
-    from pinograsp.seed import FIT_SETTINGS, HAND_FREE_SETTINGS, approach_seed_grasp
+    from pinograsp.hand_free import best_contact_sets
+    from pinograsp.seed import (
+        FIT_SETTINGS,
+        HAND_FREE_SETTINGS,
+        approach_seed_grasp,
+        best_of_each_set,
+    )
 
     sg = config.seed_grasp
     hand_free = {k: getattr(sg, f"hand_free_{k}") for k in HAND_FREE_SETTINGS}
@@ -56,48 +62,38 @@ def set_starts(evaluator, config, seed: int, sets: int, draw: str):
     offset = (config.optimizer.palm_offset_range
               if config.optimizer.palm_coordinates == "grasp_centre" else None)
 
-    def candidates(rng, contact_sets, found=None):
-        import pinograsp.contacts_first as cf
+    def candidates(rng, found=None):
+        return contacts_first_candidates(
+            evaluator, rng, sg.contact_sets, sg.assignments, offset,
+            fit_evaluations=sg.fit_evaluations, hand_free_evaluations=sg.hand_free_evaluations,
+            hand_free=hand_free, fit=fit, found=found)
 
-        keep = cf.best_contact_sets
-        if found is not None:  # fit this one set alone
-            cf.best_contact_sets = lambda *args, **kwargs: [found]
-        try:
-            return contacts_first_candidates(
-                evaluator, rng, contact_sets, sg.assignments, offset,
-                fit_evaluations=sg.fit_evaluations,
-                hand_free_evaluations=sg.hand_free_evaluations, hand_free=hand_free, fit=fit)
-        finally:
-            cf.best_contact_sets = keep
+    def scored(group):
+        return evaluator.evaluate_batch(np.stack([c.x for c in group])).quality
 
-    def best_of(group):
-        X = np.stack([c.x for c in group])
-        q = evaluator.evaluate_batch(X).quality
-        k = int(np.argmax(q))
-        return X[k], float(q[k])
-
-    out = []
     if draw == "run":
         rng = np.random.default_rng(seed)
         approach_seed_grasp(evaluator, rng, sg.max_poses)
-        found = candidates(rng, sg.contact_sets)
+        found = candidates(rng)
         state = rng.bit_generator.state
-        for eps in sorted({c.epsilon for c in found}, reverse=True)[:sets]:
-            x, q = best_of([c for c in found if c.epsilon == eps])
+        quality = scored(found)
+        out = []
+        for i in best_of_each_set(found, quality)[:sets]:
             search_rng = np.random.default_rng()
             search_rng.bit_generator.state = state
-            out.append((eps, x, q, search_rng))
+            out.append((found[i].epsilon, found[i].x, float(quality[i]), search_rng))
         return out
-    from pinograsp.hand_free import best_contact_sets
-
     polished = best_contact_sets(
         evaluator, np.random.default_rng(seed), max(sets, sg.hand_free_polished or sets),
         evaluations=sg.hand_free_evaluations, **hand_free)
+    out = []
     for j, contact_set in enumerate(polished[:sets]):
-        group = candidates(np.random.default_rng([seed, j]), 1, contact_set)
-        if group:
-            x, q = best_of(group)
-            out.append((contact_set.epsilon, x, q, np.random.default_rng(seed)))
+        group = candidates(np.random.default_rng([seed, j]), [contact_set])
+        if group:  # its best-scored candidate (its mirror image's among them)
+            quality = scored(group)
+            k = int(np.argmax(quality))
+            out.append((contact_set.epsilon, group[k].x, float(quality[k]),
+                        np.random.default_rng(seed)))
     return out
 
 
