@@ -37,6 +37,17 @@ def test_candidates_are_the_sets_contacts_assigned_to_the_fingers(box):
         as_found = np.allclose(surface.points, found.points[list(c.assignment)], atol=1e-12)
         inward = pulled(box, found, 0.25).points[list(c.assignment)]
         assert as_found or np.allclose(surface.points, inward, atol=1e-12)
+    # ``found``: the given contact sets are fitted, no hand-free search drawn; given the set
+    # the search found, from the generator as the search left it, they are the same candidates
+    rng = np.random.default_rng(2)
+    (drawn,) = best_contact_sets(box, rng, 1, evaluations=300, **SEARCH)
+    same = contacts_first_candidates(box, rng, max_palm_offset=0.1, found=[drawn], **SMALL)
+    assert all(np.array_equal(a.x, b.x) for a, b in zip(cands, same, strict=True))
+    other = pulled(box, found, 0.1)
+    other = type(found)(0.123, other.coords, other.points, other.normals)
+    given = contacts_first_candidates(box, np.random.default_rng(2), max_palm_offset=0.1,
+                                      found=[other], **SMALL)
+    assert len(given) == 4 and all(c.epsilon == 0.123 for c in given)
 
 
 def test_a_pulled_set_moves_each_contact_a_quarter_of_the_way_in_its_tangent_plane(box):
