@@ -59,3 +59,42 @@ def test_the_run_draw_holds_the_runs_own_search(tmp_path, capsys):
 def test_a_seed_stage_other_than_contacts_first_is_a_clear_error(capsys):
     assert main(["--seed", "0", "--config", DEFAULT, "--set", "seed_grasp.method=approach"]) == 2
     assert "contact_set_searches: error: " in capsys.readouterr().err
+
+
+def test_streams_search_each_sets_start_on_its_own_random_streams(capsys):
+    from contact_set_searches import set_starts
+
+    from pinograsp.best_known import reference_for
+    from pinograsp.methods import BoxProblem, run_method
+
+    overrides = [a for s in SMALL for a in ("--set", s)]
+    assert main(["--seed", "2", "--config", DEFAULT, "--sets", "2", "--streams", "2",
+                 *overrides]) == 0
+    out = capsys.readouterr().out
+    table = out[out.index("further streams"):]
+    rows = [line for line in table.splitlines() if line.startswith("| ")][1:]
+    config, base = load_run_config(DEFAULT, [*SMALL, "seed=2"])
+    setup = build_setup(config, base)
+    ev = setup.evaluator
+    starts = set_starts(ev, config, 2, 2, "run")
+    reference = reference_for(config.model_dump())
+    assert reference is not None and len(rows) == len(starts) == 2
+    for j, (row, (_, x0, _, _)) in enumerate(zip(rows, starts, strict=True)):
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        printed = [float(v) for v in cells[3].split(",")]
+        finals = []
+        for s in range(2):  # stream s of set j: its search from default_rng([seed, j, s])
+            problem = BoxProblem(ev.lower, ev.upper, lambda Z: ev.evaluate_batch(Z).quality,
+                                 budget=config.optimizer.max_evaluations, seeds=x0[None],
+                                 label="x", evaluator=ev)
+            finals.append(run_method(problem, config.optimizer,
+                                     np.random.default_rng([2, j, s])).quality)
+        assert printed == [round(q, 4) for q in finals]
+        assert float(cells[4]) == round(float(np.median(finals)), 4)
+        assert cells[5] == f"{sum(reference.gap(q) <= 0.05 for q in finals)}/2"
+    ev.close()
+
+
+def test_a_negative_stream_count_is_a_clear_error(capsys):
+    assert main(["--seed", "0", "--config", DEFAULT, "--streams", "-1"]) == 2
+    assert "--streams must be 0 or more" in capsys.readouterr().err

@@ -1,7 +1,7 @@
 """The run's search from each contact set of the contacts-first seed stage, one after the other.
 
     python tools/contact_set_searches.py --seed 101 --set object.name=duck \
-        [--config configs/default.yaml] [--sets 4] [--draw run] [--out DIR]
+        [--config configs/default.yaml] [--sets 4] [--draw run] [--out DIR] [--streams N]
 
 A contacts-first run (``seed_grasp.method: contacts_first``, ``pinograsp/contacts_first.py``)
 fits a palm to each of its hand-free contact sets and starts its search from the best-scored
@@ -26,6 +26,13 @@ apart (``docs/best_known.md``, "Session 24").
   for set j), each search from ``default_rng(seed)``. Another draw of the same procedure: more
   sets per seed to look at.
 
+With ``--streams N`` each set's start is searched N more times, the search of stream s of set j
+drawing from ``numpy.random.default_rng([seed, j, s])``, and a second table gives each set's N
+finals, their median and how many are within 5 % of the best feasible grasp known
+(:mod:`pinograsp.best_known`, where the configuration is scored as its reference is): how much of
+a search's outcome its start decides and how much its random stream (``docs/best_known.md``,
+"Session 25").
+
 With ``--out DIR`` each set's final grasp is written as ``DIR/set<j>.json`` (a run record's
 ``final`` entry with its ``x`` and contacts), which ``seed_grasp: {method: given, start: FILE}``
 reads: ``configs/best_known_set_start.yaml`` runs the default search from one of them.
@@ -42,6 +49,9 @@ import numpy as np
 
 #: evaluation counts at which each search's best so far is printed
 MILESTONES = (500, 1000, 2000, 5000, 7000)
+#: a final within this fraction of the best feasible grasp known counts as reaching it
+#: (the studies' "within 5 %", :mod:`pinograsp.studies`)
+NEAR_BEST = 0.05
 
 
 def set_starts(evaluator, config, seed: int, sets: int, draw: str):
@@ -97,6 +107,23 @@ def set_starts(evaluator, config, seed: int, sets: int, draw: str):
     return out
 
 
+def stream_table(starts, seed: int, streams: int, search, reference) -> None:
+    """Print each set's start searched ``streams`` times (stream s of set j from
+    ``default_rng([seed, j, s])``): the finals, their median and how many are within
+    :data:`NEAR_BEST` of ``reference`` (a :class:`~pinograsp.best_known.BestKnown`, or None)."""
+    near = "n/a" if reference is None else f"{reference.feasible['quality']:.4f}"
+    print(f"\n{streams} further streams a set (within 5 % of the best known, {near})\n")
+    print("| set | hand-free epsilon | start Q | finals | median | within 5 % |")
+    print("|---|---|---|---|---|---|")
+    for j, (eps, x0, q0, _) in enumerate(starts):
+        finals = [float(search(x0, np.random.default_rng([seed, j, s])).quality)
+                  for s in range(streams)]
+        reached = "n/a" if reference is None else \
+            f"{sum(reference.gap(q) <= NEAR_BEST for q in finals)}/{streams}"
+        print(f"| {j} | {eps:.4f} | {q0:.4f} | " + ", ".join(f"{q:.4f}" for q in finals)
+              + f" | {np.median(finals):.4f} | {reached} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, required=True)
@@ -104,9 +131,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sets", type=int, default=4, help="contact sets searched, sharpest first")
     parser.add_argument("--draw", choices=("run", "hand_free"), default="run")
     parser.add_argument("--out", type=Path, default=None, help="a directory for the final grasps")
+    parser.add_argument("--streams", type=int, default=0,
+                        help="further searches of each set's start, each on its own random stream")
     parser.add_argument("--set", action="append", default=[], help="a configuration override")
     args = parser.parse_args(argv)
 
+    from pinograsp.best_known import reference_for
     from pinograsp.config import load_run_config
     from pinograsp.errors import PinograspError
     from pinograsp.experiments import grasp_record
@@ -115,6 +145,8 @@ def main(argv: list[str] | None = None) -> int:
     from pinograsp.setup import build_setup
 
     try:
+        if args.streams < 0:
+            raise PinograspError(f"--streams must be 0 or more, got {args.streams}")
         config, base = load_run_config(args.config, [*args.set, f"seed={args.seed}"])
         if config.seed_grasp.method != "contacts_first":
             raise PinograspError(
@@ -124,6 +156,7 @@ def main(argv: list[str] | None = None) -> int:
         ev = setup.evaluator
         if args.out is not None:
             args.out.mkdir(parents=True, exist_ok=True)
+        reference = reference_for(config.model_dump())
         started = time.perf_counter()
         starts = set_starts(ev, config, args.seed, args.sets, args.draw)
         print(f"seed stage ({args.draw}): {len(starts)} contact sets, "
@@ -131,11 +164,15 @@ def main(argv: list[str] | None = None) -> int:
         print("| set | hand-free epsilon | start Q | "
               + " | ".join(f"best at {m}" for m in MILESTONES) + " | final Q | epsilon | n_c |")
         print("|---" * (7 + len(MILESTONES)) + "|")
-        for j, (eps, x0, q0, rng) in enumerate(starts):
+
+        def search(x0, rng):
             problem = BoxProblem(ev.lower, ev.upper, lambda Z: ev.evaluate_batch(Z).quality,
                                  budget=config.optimizer.max_evaluations, seeds=x0[None],
                                  label="x", evaluator=ev)
-            result = run_method(problem, config.optimizer, rng)
+            return run_method(problem, config.optimizer, rng)
+
+        for j, (eps, x0, q0, rng) in enumerate(starts):
+            result = search(x0, rng)
             final = ev.evaluate(result.x)
             at = [max([h.best_quality for h in result.history if h.evaluations <= m],
                       default=float("nan")) for m in MILESTONES]
@@ -145,6 +182,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.out is not None:
                 write_json_atomic(args.out / f"set{j}.json",
                                   {"schema_version": 2, "final": grasp_record(setup, final)})
+        if args.streams > 0:
+            stream_table(starts, args.seed, args.streams, search, reference)
         ev.close()
     except PinograspError as exc:
         print(f"contact_set_searches: error: {exc}", file=sys.stderr)
