@@ -41,10 +41,17 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # known 16 -> 33 of 40 (seeds 100-119: 9 -> 17), 36 of 40 holding (40 before); duck 0.2246 ->
 # 0.2265, 27 of 40 better (p 0.04); a run takes about twice as long (docs/best_known.md
 # "Session 20")
+# the start is the best-scored candidate of the sharpest contact set among the candidates that
+# are feasible, pass every geometric check (failing only the squeeze or force closure) or miss by
+# at most 20 micrometres (near_feasible 2e-5 with near_valid; pinograsp/seed.py): the starts
+# that reach 5 % of the best known on every random stream are such candidates of the sharpest
+# set (tools/contact_set_searches.py --streams 5); over 20 validated seeds (100-119) within 5 %
+# of the best known: box 17 -> 19, duck 0 -> 2, medians unchanged (docs/best_known.md
+# "Session 25")
 seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
              fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000,
              fit_mirrors: true, hand_free_samples: 1600, hand_free_climbs: 64,
-             hand_free_polished: 16}
+             hand_free_polished: 16, near_feasible: 2.0e-5, near_valid: true}
 # an infeasible start's palm pose is searched alone first, its contacts kept (palm_repair, at
 # most 800 evaluations; pinograsp/methods/palm_repair.py; docs/best_known.md "Session 15");
 # each contact stays on the smooth patch it starts on, a step across an edge sharper than 60
