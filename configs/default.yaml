@@ -46,8 +46,8 @@ objective: {kind: weighted, rho_weight: 1.0, isotropy_weight: 0.1}
 # at most 20 micrometres (near_feasible 2e-5 with near_valid; pinograsp/seed.py): the starts
 # that reach 5 % of the best known on every random stream are such candidates of the sharpest
 # set (tools/contact_set_searches.py --streams 5); over 20 validated seeds (100-119) within 5 %
-# of the best known: box 17 -> 19, duck 0 -> 2, medians unchanged (docs/best_known.md
-# "Session 25")
+# of the best known: box 17 -> 19, duck 0 -> 2, medians unchanged (p 0.29, 0.87), holding
+# 36 of 40 either way (box 18 -> 19, duck 18 -> 17; docs/best_known.md "Session 25")
 seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
              fit_prefits: 24, fit_tips: true, hand_free_sigma: 0.03, hand_free_evaluations: 3000,
              fit_mirrors: true, hand_free_samples: 1600, hand_free_climbs: 64,

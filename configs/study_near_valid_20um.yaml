@@ -7,6 +7,9 @@
 #   pinograsp study configs/study_near_valid_20um.yaml --out runs/study_near_valid_20um
 #   python tools/compare_studies.py runs/study_near_valid_20um/runs.csv \
 #       docs/study_hand_free_polished_runs.csv --method-a cmaes --method-b cmaes
+# Results (docs/study_near_valid_20um_runs.csv, docs/best_known.md "Session 25"): within 5 % of
+# the best known box 17 -> 19 of 20, duck 0 -> 2; medians unchanged (p 0.29, 0.87); holds box
+# 18 -> 19, duck 18 -> 17. The default since session 25.
 name: study_near_valid_20um
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
