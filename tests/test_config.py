@@ -187,3 +187,15 @@ def test_rival_sets_need_contacts_first_and_cmaes_without_polish_and_no_rival():
         validate_run_config({"seed_grasp": {**first, "rival_sets": -1}})
     c = validate_run_config({"seed_grasp": first, "optimizer": {"method": "cmaes"}})
     assert c.seed_grasp.rival_sets == 3
+
+
+def test_the_default_starts_from_the_sharpest_practically_valid_contact_set():
+    """configs/default.yaml (session 25, docs/best_known.md): the start is the sharpest set's
+    candidate among those feasible, geometrically valid, or within 20 um of it."""
+    from pathlib import Path
+
+    configs = Path(__file__).resolve().parents[1] / "configs"
+    config, _ = load_run_config(configs / "default.yaml")
+    assert config.seed_grasp.near_feasible == 2e-5 and config.seed_grasp.near_valid
+    paper, _ = load_run_config(configs / "paper_parallelepiped.yaml")
+    assert paper.seed_grasp.near_feasible is None and not paper.seed_grasp.near_valid
