@@ -4,8 +4,10 @@
         [--config configs/default.yaml] [--sets 4] [--draw run] [--out DIR] [--streams N]
 
 A contacts-first run (``seed_grasp.method: contacts_first``, ``pinograsp/contacts_first.py``)
-fits a palm to each of its hand-free contact sets and starts its search from the best-scored
-candidate of them all. This tool starts the run's search (the configuration's optimizer and
+fits a palm to each of its hand-free contact sets and starts its search from one candidate (the
+best-scored of them all; in the default configuration since session 25 the best-scored of the
+sharpest set among the feasible, geometrically valid or nearly valid ones: ``near_feasible``,
+``near_valid``), always its set's best-scored. This tool starts the run's search (the configuration's optimizer and
 budget) from the best-scored candidate of *each* contact set instead, one search per set, and
 prints for each the set's hand-free epsilon, its start's Q, the best Q after 500, 1,000, 2,000,
 5,000 and 7,000 evaluations and at the end, and the final grasp's epsilon and n_c: what a run of
