@@ -23,6 +23,9 @@ from typing import Any
 from .errors import PinograspError
 from .resources import best_known_dir
 
+#: a run whose gap to the best known is at most this is "within 5 %" of it (issue 13's measure:
+#: the studies' summary.md, tools/contact_set_searches.py)
+NEAR_BEST_GAP = 0.05
 #: the configuration sections that define a grasp's Q and its feasibility
 SCORING_SECTIONS = ("hand", "object", "objective", "contact", "feasibility", "squeeze")
 #: settings that change how Q is computed but not its value (to round-off), or only the scores

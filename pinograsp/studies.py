@@ -30,6 +30,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError
 
+from .best_known import NEAR_BEST_GAP
 from .config import (
     ConfigSection,
     RunConfig,
@@ -549,7 +550,7 @@ def summary_markdown(rows: list[dict]) -> str:
         holds = f"{sum(bool(r['holds']) for r in validated)}/{len(rs)}" if validated else "n/a"
         gaps = [r.get("gap_to_best", "") for r in rs]
         if any(g != "" for g in gaps):  # a failed or infeasible run counts against it
-            near = f"{sum(g != '' and float(g) <= 0.05 for g in gaps)}/{len(rs)}"
+            near = f"{sum(g != '' and float(g) <= NEAR_BEST_GAP for g in gaps)}/{len(rs)}"
         else:
             near = "n/a"
         out.append(

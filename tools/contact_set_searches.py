@@ -4,11 +4,11 @@
         [--config configs/default.yaml] [--sets 4] [--draw run] [--out DIR] [--streams N]
 
 A contacts-first run (``seed_grasp.method: contacts_first``, ``pinograsp/contacts_first.py``)
-fits a palm to each of its hand-free contact sets and starts its search from one candidate (the
-best-scored of them all; in the default configuration since session 25 the best-scored of the
-sharpest set among the feasible, geometrically valid or nearly valid ones: ``near_feasible``,
-``near_valid``), always its set's best-scored. This tool starts the run's search (the configuration's optimizer and
-budget) from the best-scored candidate of *each* contact set instead, one search per set, and
+fits a palm to each of its hand-free contact sets and starts its search from one candidate,
+always its set's best-scored: the best-scored of them all, or (the default configuration since
+session 25, ``near_feasible`` with ``near_valid``) the sharpest set's among the feasible,
+geometrically valid or nearly valid ones. This tool starts the run's search (the configuration's
+optimizer and budget) from the best-scored candidate of *each* contact set instead, one search per set, and
 prints for each the set's hand-free epsilon, its start's Q, the best Q after 500, 1,000, 2,000,
 5,000 and 7,000 evaluations and at the end, and the final grasp's epsilon and n_c: what a run of
 that seed would have reached from each of its contact sets, and how early a search tells them
@@ -51,9 +51,6 @@ import numpy as np
 
 #: evaluation counts at which each search's best so far is printed
 MILESTONES = (500, 1000, 2000, 5000, 7000)
-#: a final within this fraction of the best feasible grasp known counts as reaching it
-#: (the studies' "within 5 %", :mod:`pinograsp.studies`)
-NEAR_BEST = 0.05
 
 
 def set_starts(evaluator, config, seed: int, sets: int, draw: str):
@@ -112,7 +109,10 @@ def set_starts(evaluator, config, seed: int, sets: int, draw: str):
 def stream_table(starts, seed: int, streams: int, search, reference) -> None:
     """Print each set's start searched ``streams`` times (stream s of set j from
     ``default_rng([seed, j, s])``): the finals, their median and how many are within
-    :data:`NEAR_BEST` of ``reference`` (a :class:`~pinograsp.best_known.BestKnown`, or None)."""
+    :data:`~pinograsp.best_known.NEAR_BEST_GAP` of ``reference`` (a
+    :class:`~pinograsp.best_known.BestKnown`, or None)."""
+    from pinograsp.best_known import NEAR_BEST_GAP
+
     near = "n/a" if reference is None else f"{reference.feasible['quality']:.4f}"
     print(f"\n{streams} further streams a set (within 5 % of the best known, {near})\n")
     print("| set | hand-free epsilon | start Q | finals | median | within 5 % |")
@@ -121,7 +121,7 @@ def stream_table(starts, seed: int, streams: int, search, reference) -> None:
         finals = [float(search(x0, np.random.default_rng([seed, j, s])).quality)
                   for s in range(streams)]
         reached = "n/a" if reference is None else \
-            f"{sum(reference.gap(q) <= NEAR_BEST for q in finals)}/{streams}"
+            f"{sum(reference.gap(q) <= NEAR_BEST_GAP for q in finals)}/{streams}"
         print(f"| {j} | {eps:.4f} | {q0:.4f} | " + ", ".join(f"{q:.4f}" for q in finals)
               + f" | {np.median(finals):.4f} | {reached} |", flush=True)
 
