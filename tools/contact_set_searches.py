@@ -9,10 +9,10 @@ always its set's best-scored: the best-scored of them all, or (the default confi
 session 25, ``near_feasible`` with ``near_valid``) the sharpest set's among the feasible,
 geometrically valid or nearly valid ones. This tool starts the run's search (the configuration's
 optimizer and budget) from the best-scored candidate of *each* contact set instead, one search
-per set, and prints for each the set's hand-free epsilon, its start's Q, the best Q after 500, 1,000, 2,000,
-5,000 and 7,000 evaluations and at the end, and the final grasp's epsilon and n_c: what a run of
-that seed would have reached from each of its contact sets, and how early a search tells them
-apart (``docs/best_known.md``, "Session 24").
+per set, and prints for each the set's hand-free epsilon, its start's Q, the best Q after 500,
+1,000, 2,000, 5,000 and 7,000 evaluations and at the end, and the final grasp's epsilon and n_c:
+what a run of that seed would have reached from each of its contact sets, and how early a search
+tells them apart (``docs/best_known.md``, "Session 24").
 
 ``--draw`` chooses the seed stage:
 
