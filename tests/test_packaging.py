@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -77,3 +79,23 @@ def test_the_package_loads_its_heavy_parts_on_first_use():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "ok"
+
+
+def _test_command(text: str) -> str:
+    """The one line of ``text`` that installs the ``dev`` extra and runs pytest."""
+    (line,) = [ln.strip() for ln in text.splitlines()
+               if "pip install -e '.[dev]'" in ln and "pytest" in ln]
+    return line
+
+
+def test_ci_runs_the_readmes_test_command_and_can_install_it():
+    """``.ci/run`` runs the README's test command, word for word, and every pytest plugin the
+    command uses is in the ``dev`` extra (``-n`` is pytest-xdist's)."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    readme = _test_command((REPO / "README.md").read_text())
+    assert _test_command((REPO / ".ci" / "run").read_text()) == readme
+    dev = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    names = {d.split(">")[0].split("[")[0].strip() for d in dev["dev"]}
+    assert "pytest" in names
+    if " -n " in f"{readme} ":
+        assert "pytest-xdist" in names
