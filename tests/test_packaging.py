@@ -1,4 +1,5 @@
-"""A wheel built from the repository carries the hand descriptions and the built-in meshes."""
+"""A wheel built from the repository carries the hand descriptions and the built-in meshes; CI
+runs the README's test command."""
 
 from __future__ import annotations
 
