@@ -362,6 +362,11 @@ class SeedGraspConfig(ConfigSection):
         "cmaes search races them with the start (optimizer.race_share split equally) and gives "
         "the best the rest of the budget; 0: none"
     )
+    draws: int = Field(
+        SEED_DEFAULTS["draws"], ge=1, description="contacts_first: independent hand-free "
+        "searches, each with its contact_sets fitted; the start is chosen among all their "
+        "candidates (the seed stage takes this many times as long)"
+    )
     repairable_violation: float | None = Field(
         SEED_DEFAULTS["repairable_violation"], gt=0, description="contacts_first: [m] the "
         "largest total violation of an infeasible best candidate that is still the start (the "
@@ -404,6 +409,11 @@ class SeedGraspConfig(ConfigSection):
                 f"seed_grasp.rival_sets races a contacts_first start's other contact sets; "
                 f"method {self.method} has none (set seed_grasp.method: contacts_first or "
                 "rival_sets: 0)"
+            )
+        if self.draws > 1 and self.method != "contacts_first":
+            raise ValueError(
+                f"seed_grasp.draws repeats a contacts_first start's hand-free search; method "
+                f"{self.method} has none (set seed_grasp.method: contacts_first or draws: 1)"
             )
         if self.rival_sets and self.rival:
             raise ValueError(

@@ -269,6 +269,7 @@ def _run_stages(
                     near_valid=config.seed_grasp.near_valid,
                     rival=config.seed_grasp.rival,
                     rival_sets=config.seed_grasp.rival_sets,
+                    draws=config.seed_grasp.draws,
                     max_palm_offset=(
                         config.optimizer.palm_offset_range
                         if config.optimizer.palm_coordinates == "grasp_centre"

@@ -87,6 +87,9 @@ SEED_DEFAULTS = {
     # first) are rival starts, raced by the search with the start (docs/best_known.md,
     # "Session 24"; 0: none)
     "rival_sets": 0,
+    # contacts_first: independent hand-free searches, each with its contact_sets fitted; the
+    # start rule chooses among all their candidates (docs/best_known.md, "Session 27")
+    "draws": 1,
 }
 
 #: near_feasible: sets whose epsilons differ by less than this (relative) count as one set
@@ -228,6 +231,7 @@ def find_seed_grasp(
     near_valid: bool = SEED_DEFAULTS["near_valid"],
     rival: bool = SEED_DEFAULTS["rival"],
     rival_sets: int = SEED_DEFAULTS["rival_sets"],
+    draws: int = SEED_DEFAULTS["draws"],
 ) -> SeedResult:
     """The seed grasp by ``method``: ``approach`` (:func:`approach_seed_grasp`), ``census``
     (:func:`census_seed_grasp`), ``contacts_first`` (:func:`contacts_first_seed_grasp`) or
@@ -272,6 +276,8 @@ def find_seed_grasp(
             differs (:func:`contacts_first_seed_grasp`).
         rival_sets: ``contacts_first``: also return the best-scored candidates of this many
             other contact sets (:func:`contacts_first_seed_grasp`).
+        draws: ``contacts_first``: independent hand-free searches, each with its
+            ``contact_sets`` fitted (:func:`contacts_first_seed_grasp`).
 
     Raises:
         NoFeasibleGraspError: nothing feasible within ``max_poses``.
@@ -285,7 +291,7 @@ def find_seed_grasp(
             evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
             hand_free, fit, near_feasible, near_valid=near_valid, rival=rival,
-            rival_sets=rival_sets,
+            rival_sets=rival_sets, draws=draws,
         )
     if method != "random":
         from .errors import UnknownNameError
@@ -402,6 +408,7 @@ def contacts_first_seed_grasp(
     near_valid: bool = SEED_DEFAULTS["near_valid"],
     rival: bool = SEED_DEFAULTS["rival"],
     rival_sets: int = SEED_DEFAULTS["rival_sets"],
+    draws: int = SEED_DEFAULTS["draws"],
 ) -> SeedResult:
     """The contacts-first start (:mod:`pinograsp.contacts_first`), the approach seed grasp its
     fallback.
@@ -446,15 +453,27 @@ def contacts_first_seed_grasp(
     where the run fitted fewer sets; None when there is no other set): a run's outcome is set
     by the contact set its search starts from, and the run's start is not of the best one in
     half of the duck's seeds and 3 of the box's 20 (``docs/best_known.md``, "Session 24").
+
+    With ``draws`` d > 1 the hand-free search and the fits of its ``contact_sets`` are done d
+    times, one after the other on ``rng``, and the candidates of all d draws compete as those
+    of one (each set is its hand-free epsilon, so the start rule above chooses its sharpest
+    near set among all the draws' sets): the seed stage costs d times as long. On the duck about
+    one draw in five holds a contact set whose search comes within 5 % of the best grasp known,
+    and when the rule's choice is of such a set it is mostly the sharpest near set among several
+    draws' (``docs/best_known.md``, "Session 27").
     """
     from .contacts_first import contacts_first_candidates
 
+    if draws < 1:
+        raise PinograspError(f"seed_grasp.draws must be at least 1, got {draws}")
     approach = approach_seed_grasp(evaluator, rng, max_poses)
-    candidates = contacts_first_candidates(
-        evaluator, rng, contact_sets, assignments, max_palm_offset,
-        fit_evaluations=fit_evaluations, hand_free_evaluations=hand_free_evaluations,
-        hand_free=hand_free, fit=fit,
-    )
+    candidates = []
+    for _ in range(draws):
+        candidates += contacts_first_candidates(
+            evaluator, rng, contact_sets, assignments, max_palm_offset,
+            fit_evaluations=fit_evaluations, hand_free_evaluations=hand_free_evaluations,
+            hand_free=hand_free, fit=fit,
+        )
     if not candidates:
         return approach
     X = np.stack([c.x for c in candidates])

@@ -1,0 +1,28 @@
+# Session 27: the default with four hand-free draws (seed_grasp.draws 4): the hand-free search
+# and the palm fits of its four sharpest sets done four times, the start rule (the sharpest
+# set's candidate among the feasible, geometrically valid or nearly valid ones) choosing among
+# all sixteen sets. The first draw is the default's own, so a run that starts from it has the
+# default's start (its search draws on after four draws, so another stream).
+#   pinograsp study configs/study_draws4.yaml --out runs/study_draws4
+#   python tools/compare_studies.py runs/study_draws4/runs.csv \
+#       docs/study_near_valid_20um_runs.csv --method-a cmaes --method-b cmaes
+# Results: docs/best_known.md ("Session 27").
+name: study_draws4
+base:
+  optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
+              cma_sigma: 0.005, fallback_after: 1500, palm_repair: 800, contact_patches: 60}
+  seed_grasp: {method: contacts_first, assignments: 6, fit_evaluations: 1000, hand_free_patches: 60,
+               fit_prefits: 24, fit_tips: true,
+               hand_free_sigma: 0.03, hand_free_evaluations: 3000, fit_mirrors: true,
+               hand_free_samples: 1600, hand_free_climbs: 64, hand_free_polished: 16,
+               near_feasible: 2.0e-5, near_valid: true, draws: 4}
+  feasibility: {check_unreachable: true}
+  output: {figures: false}
+  threads: 1
+methods: [cmaes]
+objects: [duck, parallelepiped]
+hands: [dlr_hit2]
+seeds: [100, 101, 102, 103, 104, 105, 106, 107, 108, 109,
+        110, 111, 112, 113, 114, 115, 116, 117, 118, 119]
+workers: 2
+executor: {kind: local}
