@@ -149,6 +149,16 @@ def test_a_rival_start_needs_contacts_first_and_cmaes_without_polish():
     assert c.seed_grasp.rival
 
 
+def test_draws_need_a_contacts_first_start_and_one_draw_at_least():
+    with pytest.raises(ConfigError, match="seed_grasp.draws repeats a contacts_first start's"):
+        validate_run_config({"seed_grasp": {"method": "approach", "draws": 2}})
+    with pytest.raises(ConfigError, match="draws: Input should be greater than or equal to 1"):
+        validate_run_config({"seed_grasp": {"method": "contacts_first", "draws": 0}})
+    assert validate_run_config({"seed_grasp": {"method": "contacts_first", "draws": 3}}
+                               ).seed_grasp.draws == 3
+    assert validate_run_config({}).seed_grasp.draws == 1
+
+
 def test_near_valid_needs_near_feasible():
     with pytest.raises(ConfigError, match="near_valid widens near_feasible's rule, which is off"):
         validate_run_config({"seed_grasp": {"near_valid": True}})

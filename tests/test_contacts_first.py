@@ -8,6 +8,7 @@ from conftest import assert_close
 
 from pinograsp.charts import make_chart
 from pinograsp.contacts_first import ContactsFirstCandidate, contacts_first_candidates, pulled
+from pinograsp.errors import PinograspError
 from pinograsp.evaluation import GraspEvaluator
 from pinograsp.hand_free import ContactSet, best_contact_sets
 from pinograsp.objectives import Objective
@@ -347,6 +348,40 @@ def test_near_feasible_chooses_the_start_by_its_sets_epsilon(box, monkeypatch):
     del cands[0]  # one candidate: both rules choose it, no rival
     assert contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
                                      near_valid=True, rival=True).rival is None
+
+
+def test_draws_pool_every_draws_candidates_for_the_start_rule(box, monkeypatch):
+    """draws d: the candidates are made d times, one after the other on the run's generator, and
+    the start rule chooses among all of them: the sharpest near set of any draw; one draw is
+    the run without draws."""
+    import pinograsp.contacts_first as cf
+
+    approach = approach_seed_grasp(box, np.random.default_rng(5), 600)
+    rng = np.random.default_rng(11)
+    X = approach.x + rng.normal(0, 1e-3, (400, len(approach.x))) * (box.upper - box.lower)
+    X = np.clip(X, box.lower, box.upper)
+    feasible = np.flatnonzero(box.evaluate_batch(X).feasible)
+    assert len(feasible) >= 3
+    draws = [[(feasible[0], 0.20), (feasible[1], 0.22)], [(feasible[2], 0.30)],
+             [(feasible[1], 0.25)]]
+    made = []
+
+    def candidates(evaluator, generator, *a, **k):
+        made.append(generator.bit_generator.state["state"]["state"])
+        generator.random()  # a draw moves the generator on
+        return [ContactsFirstCandidate(X[i], e, 0.0, (0, 1, 2, 3, 4))
+                for i, e in draws[len(made) - 1]]
+
+    monkeypatch.setattr(cf, "contacts_first_candidates", candidates)
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0,
+                                     draws=3)
+    assert len(made) == 3 and len(set(made)) == 3  # each draw on where the last left it
+    assert np.array_equal(seed.x, X[feasible[2]])  # the second draw's set is the sharpest
+    made.clear()
+    seed = contacts_first_seed_grasp(box, np.random.default_rng(5), 600, near_feasible=0.0)
+    assert len(made) == 1 and np.array_equal(seed.x, X[feasible[1]])
+    with pytest.raises(PinograspError, match="seed_grasp.draws must be at least 1, got 0"):
+        contacts_first_seed_grasp(box, np.random.default_rng(5), 600, draws=0)
 
 
 def test_a_pull_onto_a_disc_charts_removed_face_keeps_the_set_as_found(dlr, box):

@@ -774,8 +774,9 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
 
     def spy(evaluator, rng, max_poses, contact_sets, assignments, max_palm_offset,
             hand_free_evaluations, fit_evaluations, repairable_violation, alternatives,
-            hand_free, fit, near_feasible, near_valid, rival, rival_sets):
-        seen.update(valid=near_valid, rival=rival, rival_sets=rival_sets, contact_sets=contact_sets, assignments=assignments,
+            hand_free, fit, near_feasible, near_valid, rival, rival_sets, draws):
+        seen.update(valid=near_valid, rival=rival, rival_sets=rival_sets, draws=draws,
+                    contact_sets=contact_sets, assignments=assignments,
                     max_palm_offset=max_palm_offset, hand_free=hand_free_evaluations,
                     fit=fit_evaluations, repairable=repairable_violation,
                     alternatives=alternatives, search=hand_free, fitting=fit, near=near_feasible)
@@ -793,7 +794,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                    "seed_grasp.fit_prefit_evaluations=55", "seed_grasp.fit_tips=true",
                    "seed_grasp.fit_mirrors=false", "seed_grasp.fit_mirror_climb=66",
                    "seed_grasp.near_feasible=0.0003", "seed_grasp.near_valid=true",
-                   racing[0],
+                   "seed_grasp.draws=3", racing[0],
                    "optimizer.max_evaluations=42", f"optimizer.palm_coordinates={coordinates}",
                    "optimizer.palm_offset_range=0.07", "validation.enabled=false") == 0
     assert seen == {"contact_sets": 2, "assignments": 3, "max_palm_offset": bound,
@@ -803,7 +804,7 @@ def test_the_contacts_first_settings_reach_the_seed_search(tmp_path, monkeypatch
                     "fitting": {"prefits": 9, "prefit_evaluations": 55, "tips": True,
                                 "mirrors": False, "mirror_climb": 66},
                     "near": 0.0003, "valid": True, "rival": racing[1],
-                    "rival_sets": racing[2]}
+                    "rival_sets": racing[2], "draws": 3}
 
 
 def test_the_search_gets_the_start_its_alternatives_and_the_fallback_in_order(tmp_path,
