@@ -6,7 +6,11 @@
 #   pinograsp study configs/study_draws4.yaml --out runs/study_draws4
 #   python tools/compare_studies.py runs/study_draws4/runs.csv \
 #       docs/study_near_valid_20um_runs.csv --method-a cmaes --method-b cmaes
-# Results: docs/best_known.md ("Session 27").
+# Results (duck seeds 110-119, --set 'objects=[duck]' --set 'seeds=[110, ..., 119]';
+# docs/study_draws4_duck_runs.csv, docs/best_known.md "Session 27"): within 5 % of the best known
+# 0/10 (the default 0/10 on these seeds); median 0.2193 -> 0.2236, 9 of 10 better, paired median
+# +0.0040, Wilcoxon p 0.027; holds 9/10 either way; 523-650 s a run (median 562 s) against the
+# default study's 197-393 s (251 s), two at a time. Not a default; the box was not run.
 name: study_draws4
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,

@@ -457,10 +457,11 @@ def contacts_first_seed_grasp(
     With ``draws`` d > 1 the hand-free search and the fits of its ``contact_sets`` are done d
     times, one after the other on ``rng``, and the candidates of all d draws compete as those
     of one (each set is its hand-free epsilon, so the start rule above chooses its sharpest
-    near set among all the draws' sets): the seed stage costs d times as long. On the duck about
-    one draw in five holds a contact set whose search comes within 5 % of the best grasp known,
-    and when the rule's choice is of such a set it is mostly the sharpest near set among several
-    draws' (``docs/best_known.md``, "Session 27").
+    near set among all the draws' sets): the seed stage costs d times as long. About one duck
+    draw in five holds a contact set whose search comes within 5 % of the best grasp known, but
+    four draws a run did not find one on duck seeds 110-119 (0 of 10 within 5 %, as with one
+    draw; median +0.004, 9 of 10 better, p 0.03; the runs 2.2 times as long:
+    ``docs/best_known.md``, "Session 27"), so one draw is the default.
     """
     from .contacts_first import contacts_first_candidates
 

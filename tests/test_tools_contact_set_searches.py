@@ -61,6 +61,12 @@ def test_a_seed_stage_other_than_contacts_first_is_a_clear_error(capsys):
     assert "contact_set_searches: error: " in capsys.readouterr().err
 
 
+def test_more_than_one_draw_is_a_clear_error(capsys):
+    assert main(["--seed", "0", "--config", DEFAULT, "--set", "seed_grasp.draws=2"]) == 2
+    assert "replays one hand-free draw, the configuration has seed_grasp.draws 2" in \
+        capsys.readouterr().err
+
+
 def test_streams_search_each_sets_start_on_its_own_random_streams(capsys):
     from contact_set_searches import set_starts
 

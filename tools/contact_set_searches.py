@@ -154,6 +154,11 @@ def main(argv: list[str] | None = None) -> int:
             raise PinograspError(
                 f"contact_set_searches needs seed_grasp.method contacts_first, the "
                 f"configuration has {config.seed_grasp.method}")
+        if config.seed_grasp.draws != 1:
+            raise PinograspError(
+                f"contact_set_searches replays one hand-free draw, the configuration has "
+                f"seed_grasp.draws {config.seed_grasp.draws}: set seed_grasp.draws=1 (--draw "
+                f"hand_free gives other draws)")
         setup = build_setup(config, base)
         ev = setup.evaluator
         if args.out is not None:
