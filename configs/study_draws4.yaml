@@ -10,7 +10,9 @@
 # docs/study_draws4_duck_runs.csv, docs/best_known.md "Session 27"): within 5 % of the best known
 # 0/10 (the default 0/10 on these seeds); median 0.2193 -> 0.2236, 9 of 10 better, paired median
 # +0.0040, Wilcoxon p 0.027; holds 9/10 either way; 523-650 s a run (median 562 s) against the
-# default study's 197-393 s (251 s), two at a time. Not a default; the box was not run.
+# default study's 197-393 s (251 s), two at a time. Box seeds 110-113
+# (docs/study_draws4_box_runs.csv): 4/4 within 5 % as the default, finals within 0.001 of its.
+# Not a default.
 name: study_draws4
 base:
   optimizer: {max_evaluations: 10000, swarm_size: 42, palm_coordinates: grasp_centre,
